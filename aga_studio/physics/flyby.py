@@ -69,3 +69,48 @@ def periapsis_speed_m_s(v_inf_m_s, radius_m, mu_m3_s2):
     """Speed on a hyperbola at radius r: V = sqrt(V_inf^2 + 2 mu / r) (vis-viva)."""
     return np.sqrt(np.asarray(v_inf_m_s, dtype=float) ** 2 + 2.0 * mu_m3_s2 / np.asarray(
         radius_m, dtype=float))
+
+
+# --- Hyperbolas through an arbitrary state (the atmosphere interface), for the refined pass. ---
+# These take an `ops` namespace (numpy, or casadi for exact derivatives in the optimizers), like
+# aga_studio.physics.point_mass.
+
+
+def true_anomaly_rad(radius_m, speed_m_s, gamma_rad, mu_m3_s2, ops=np):
+    """(true anomaly f, eccentricity e) of the conic through a state (r, V, flight-path angle):
+    e cos f = r V^2 cos^2(gamma) / mu - 1 and e sin f = r V^2 sin(gamma) cos(gamma) / mu."""
+    k = radius_m * speed_m_s**2 / mu_m3_s2
+    e_cos = k * ops.cos(gamma_rad) ** 2 - 1.0
+    e_sin = k * ops.sin(gamma_rad) * ops.cos(gamma_rad)
+    return ops.arctan2(e_sin, e_cos), ops.sqrt(e_cos**2 + e_sin**2)
+
+
+def excess_speed_m_s(radius_m, speed_m_s, mu_m3_s2, ops=np):
+    """V_inf = sqrt(V^2 - 2 mu / r) of the hyperbola through a state (vis-viva)."""
+    return ops.sqrt(speed_m_s**2 - 2.0 * mu_m3_s2 / radius_m)
+
+
+def planar_bending_rad(entry_lon_rad, entry_radius_m, entry_speed_m_s, entry_gamma_rad,
+                       exit_lon_rad, exit_radius_m, exit_speed_m_s, exit_gamma_rad, mu_m3_s2,
+                       ops=np):
+    """Angle from the incoming to the outgoing asymptote of a planar pass that enters the
+    atmosphere at one state and leaves it at another (motion toward increasing longitude).
+
+    The velocity direction at longitude lon is lon + pi/2 - gamma; on a hyperbola it tends to
+    omega - f_inf + pi before the pass and omega + f_inf after it (omega = lon - f, f_inf =
+    acos(-1/e)). So bending = (exit_lon - entry_lon) + (f_inf+ - f_exit) + (f_inf- + f_entry) - pi,
+    which for a pass without atmosphere (one conic) is 2 asin(1/e), the gravity assist.
+    """
+    f_in, e_in = true_anomaly_rad(entry_radius_m, entry_speed_m_s, entry_gamma_rad, mu_m3_s2, ops)
+    f_out, e_out = true_anomaly_rad(exit_radius_m, exit_speed_m_s, exit_gamma_rad, mu_m3_s2, ops)
+    f_inf_in = ops.arccos(-1.0 / e_in)
+    f_inf_out = ops.arccos(-1.0 / e_out)
+    return (exit_lon_rad - entry_lon_rad) + (f_inf_out - f_out) + (f_inf_in + f_in) - np.pi
+
+
+def heliocentric_speed_after_m_s(planet_speed_m_s, v_inf_plus_m_s, approach_angle_rad,
+                                 bending_rad, ops=np):
+    """V_s+ = |V_p + V_inf+| with the outgoing angle alpha - bending (this module's convention),
+    written with `ops` (heliocentric_speed_m_s is the numpy form)."""
+    return ops.sqrt(planet_speed_m_s**2 + v_inf_plus_m_s**2 + 2.0 * planet_speed_m_s
+                    * v_inf_plus_m_s * ops.cos(approach_angle_rad - bending_rad))

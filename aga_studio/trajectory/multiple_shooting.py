@@ -1,0 +1,330 @@
+"""Direct multiple shooting (the paper's section V method) with IPOPT or SLSQP.
+
+The pass [0, tf] is cut into N equal segments in normalized time tau = t / tf (free final time:
+tf is a decision variable). Each segment is integrated from its node state by `substeps` fixed
+RK4 steps under the segment's control, piecewise constant or linear between control nodes; the
+continuity defects x_end(k) - x(k+1) = 0 are equality constraints of the NLP, path constraints
+are enforced at the N+1 nodes, and every variable and constraint is scaled to O(1) by the
+problem's scales.
+
+Decision vector z = [x~(0) .. x~(N), u~(0) .. u~(K-1), tf~] with x~ = x / state_scale,
+u~ = u / control_scale, tf~ = tf / time_scale; K = N (constant) or N + 1 (linear controls).
+
+Solvers: "ipopt" (CasADi's nlpsol; exact Hessian of the Lagrangian) and "slsqp" (scipy, the
+paper's SQP family; exact gradients and Jacobians from the same CasADi graph, quasi-Newton
+Hessian). Both return a TrajectorySolution; a solver that fails is a solution with
+converged=False and the solver's own reason, never an exception.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import minimize
+
+from aga_studio.trajectory.ocp import (
+    OptimalControlProblem,
+    ProgressCallback,
+    TrajectoryGuess,
+    TrajectorySolution,
+)
+
+SOLVERS = ("ipopt", "slsqp")
+CONTROL_INTERPOLATIONS = ("constant", "linear")
+
+
+class MultipleShooting:
+    """The NLP of one problem on one grid; built once, solvable from several guesses."""
+
+    def __init__(self, problem: OptimalControlProblem, nodes: int = 100, substeps: int = 4,
+                 control_interpolation: str = "constant", control_smoothing: float = 0.0):
+        if nodes < 2:
+            raise ValueError(f"nodes must be >= 2, found {nodes}")
+        if substeps < 1:
+            raise ValueError(f"substeps must be >= 1, found {substeps}")
+        if control_interpolation not in CONTROL_INTERPOLATIONS:
+            raise ValueError(f"control_interpolation must be one of {CONTROL_INTERPOLATIONS}, "
+                             f"found {control_interpolation!r}")
+        self.problem = problem
+        self.nodes = nodes
+        self.substeps = substeps
+        self.control_interpolation = control_interpolation
+        self.control_smoothing = float(control_smoothing)
+        self.n_control_nodes = nodes if control_interpolation == "constant" else nodes + 1
+        self._build()
+
+    # ------------------------------------------------------------------ transcription
+    def _build(self) -> None:
+        p = self.problem
+        nx, nu, n = p.n_states, p.n_controls, self.nodes
+        sx = np.asarray(p.state_scale, dtype=float)
+        su = np.asarray(p.control_scale, dtype=float)
+        self._sx, self._su, self._st = sx, su, float(p.time_scale_s)
+
+        # One segment: scaled state, scaled controls at both ends, scaled tf -> scaled end state.
+        x = ca.SX.sym("x", nx)
+        u0 = ca.SX.sym("u0", nu)
+        u1 = ca.SX.sym("u1", nu)
+        tf = ca.SX.sym("tf")
+        h = 1.0 / (n * self.substeps)  # normalized-time step
+
+        def rate(xs, us):  # d(x~)/d(tau)
+            return tf * self._st * p.dynamics(xs * sx, us * su) / sx
+
+        xs = x
+        inner = []  # the states after each substep but the last: where the path is also enforced
+        for step in range(self.substeps):
+            a = step / self.substeps
+            b = (step + 0.5) / self.substeps
+            c = (step + 1.0) / self.substeps
+            ua, ub, uc = (u0 + (u1 - u0) * s for s in (a, b, c))
+            k1 = rate(xs, ua)
+            k2 = rate(xs + 0.5 * h * k1, ub)
+            k3 = rate(xs + 0.5 * h * k2, ub)
+            k4 = rate(xs + h * k3, uc)
+            xs = xs + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if step < self.substeps - 1:
+                inner.append((xs, uc))
+        self.segment = ca.Function("segment", [x, u0, u1, tf], [xs])
+        self._inner_path = None
+        if p.path is not None and p.n_path and inner:
+            values = [p.path(xi * sx, ui * su) for xi, ui in inner]
+            self._inner_path = ca.Function("inner_path", [x, u0, u1, tf],
+                                           [ca.vertcat(*values)])
+
+        nz_x, nz_u = (n + 1) * nx, self.n_control_nodes * nu
+        z = ca.MX.sym("z", nz_x + nz_u + 1)
+        X = ca.reshape(z[:nz_x], nx, n + 1)
+        U = ca.reshape(z[nz_x:nz_x + nz_u], nu, self.n_control_nodes)
+        TF = z[-1]
+        if self.control_interpolation == "constant":
+            U_start, U_end, U_node = U, U, ca.horzcat(U, U[:, -1])
+        else:
+            U_start, U_end, U_node = U[:, :-1], U[:, 1:], U
+        ends = self.segment.map(n, "thread", 2)(X[:, :-1], U_start, U_end, ca.repmat(TF, 1, n))
+        defects = ca.vec(ends - X[:, 1:])
+        constraints = [defects]
+        lower = [np.zeros(n * nx)]
+        upper = [np.zeros(n * nx)]
+        bounded = p.path is not None and p.n_path and bool(
+            np.any(np.isfinite(p.path_lower) | np.isfinite(p.path_upper)))
+        if bounded:  # a path constraint with no finite bound is not a constraint
+            scale = np.asarray(p.path_scale, dtype=float)
+            path = p.path.map(n + 1)(X * sx[:, None], U_node * su[:, None])
+            constraints.append(ca.vec(path / scale[:, None]))
+            lower.append(np.tile(np.asarray(p.path_lower, float) / scale, n + 1))
+            upper.append(np.tile(np.asarray(p.path_upper, float) / scale, n + 1))
+            if self._inner_path is not None:  # between the nodes too, at every RK4 substep
+                inner = self._inner_path.map(n)(X[:, :-1], U_start, U_end, ca.repmat(TF, 1, n))
+                reps = n * (self.substeps - 1)
+                constraints.append(ca.vec(inner) / np.tile(scale, reps))
+                lower.append(np.tile(np.asarray(p.path_lower, float) / scale, reps))
+                upper.append(np.tile(np.asarray(p.path_upper, float) / scale, reps))
+        x0, xf, tf_phys = X[:, 0] * sx, X[:, -1] * sx, TF * self._st
+        if p.boundary is not None and len(p.boundary_names):
+            scale = np.asarray(p.boundary_scale, dtype=float)
+            constraints.append(p.boundary(x0, xf, tf_phys) / scale)
+            lower.append(np.asarray(p.boundary_lower, float) / scale)
+            upper.append(np.asarray(p.boundary_upper, float) / scale)
+        self._g = ca.vertcat(*constraints)
+        self.g_lower = np.concatenate(lower)
+        self.g_upper = np.concatenate(upper)
+        self._f = p.objective(x0, xf, tf_phys) / p.objective_scale
+        if self.control_smoothing > 0.0:
+            # A small penalty on the scaled control steps: where the control has no effect (the
+            # near-vacuum ends of an entry) it makes the Hessian regular instead of singular.
+            steps = U[:, 1:] - U[:, :-1]
+            self._f = self._f + self.control_smoothing * ca.sumsqr(steps) / n
+        self._z = z
+        self.n_defects = n * nx
+
+        # variable bounds (scaled)
+        x_lo = np.tile(np.asarray(p.state_lower, float) / sx, (n + 1, 1))
+        x_hi = np.tile(np.asarray(p.state_upper, float) / sx, (n + 1, 1))
+        x_lo[0] = np.maximum(x_lo[0], np.asarray(p.initial_lower, float) / sx)
+        x_hi[0] = np.minimum(x_hi[0], np.asarray(p.initial_upper, float) / sx)
+        x_lo[-1] = np.maximum(x_lo[-1], np.asarray(p.final_lower, float) / sx)
+        x_hi[-1] = np.minimum(x_hi[-1], np.asarray(p.final_upper, float) / sx)
+        u_lo = np.tile(np.asarray(p.control_lower, float) / su, (self.n_control_nodes, 1))
+        u_hi = np.tile(np.asarray(p.control_upper, float) / su, (self.n_control_nodes, 1))
+        tf_lo, tf_hi = (b / self._st for b in p.final_time_bounds_s)
+        self.z_lower = np.concatenate([x_lo.ravel(), u_lo.ravel(), [tf_lo]])
+        self.z_upper = np.concatenate([x_hi.ravel(), u_hi.ravel(), [tf_hi]])
+
+    # ------------------------------------------------------------------ packing
+    def pack(self, guess: TrajectoryGuess) -> np.ndarray:
+        """The scaled decision vector of a guess (interpolated onto the nodes, clipped to the
+        bounds)."""
+        p = self.problem
+        t = np.asarray(guess.time_s, dtype=float)
+        tf = float(t[-1] - t[0])
+        node_t = t[0] + np.linspace(0.0, tf, self.nodes + 1)
+        states = np.column_stack([np.interp(node_t, t, guess.states[:, i])
+                                  for i in range(p.n_states)])
+        control_t = node_t[:self.n_control_nodes] if self.control_interpolation == "linear" \
+            else node_t[:-1] + 0.5 * tf / self.nodes
+        controls = np.column_stack([np.interp(control_t, t, guess.controls[:, i])
+                                    for i in range(p.n_controls)])
+        z = np.concatenate([(states / self._sx).ravel(), (controls / self._su).ravel(),
+                            [tf / self._st]])
+        return np.clip(z, self.z_lower, self.z_upper)
+
+    def unpack(self, z: np.ndarray):
+        """(time_s (N+1,), states (N+1, nx), controls (N+1, nu), tf) of a scaled vector."""
+        p, n = self.problem, self.nodes
+        nz_x = (n + 1) * p.n_states
+        nz_u = self.n_control_nodes * p.n_controls
+        states = z[:nz_x].reshape(n + 1, p.n_states) * self._sx
+        controls = z[nz_x:nz_x + nz_u].reshape(self.n_control_nodes, p.n_controls) * self._su
+        if self.control_interpolation == "constant":
+            controls = np.vstack([controls, controls[-1]])
+        tf = float(z[-1] * self._st)
+        return np.linspace(0.0, tf, n + 1), states, controls, tf
+
+    def _measure(self, z: np.ndarray) -> tuple[float, float]:
+        """(max scaled defect, max scaled constraint excess outside the defects)."""
+        g = np.asarray(self._g_function(z)).ravel()
+        defect = float(np.max(np.abs(g[:self.n_defects]), initial=0.0))
+        rest = g[self.n_defects:]
+        excess = np.maximum(rest - self.g_upper[self.n_defects:],
+                            self.g_lower[self.n_defects:] - rest)
+        return defect, float(np.max(excess, initial=0.0))
+
+    @property
+    def _g_function(self) -> ca.Function:
+        if not hasattr(self, "_g_fn"):
+            self._g_fn = ca.Function("g", [self._z], [self._g])
+        return self._g_fn
+
+    def _solution(self, z, solver, converged, message, iterations, wall, objective):
+        t, states, controls, tf = self.unpack(np.asarray(z, dtype=float).ravel())
+        defect, excess = self._measure(np.asarray(z, dtype=float).ravel())
+        return TrajectorySolution(
+            problem_name=self.problem.name, solver=solver,
+            control_interpolation=self.control_interpolation, time_s=t, states=states,
+            controls=controls, final_time_s=tf, objective=float(objective) *
+            self.problem.objective_scale, converged=bool(converged), message=str(message),
+            iterations=int(iterations), wall_time_s=float(wall), max_defect=defect,
+            max_path_violation=excess)
+
+    # ------------------------------------------------------------------ solvers
+    def solve(self, guess: TrajectoryGuess | np.ndarray, solver: str = "ipopt",
+              max_iterations: int = 1000, tolerance: float = 1e-8,
+              progress: ProgressCallback | None = None) -> TrajectorySolution:
+        """Solve from a guess (a TrajectoryGuess or a scaled decision vector, e.g. the previous
+        solution's on this grid)."""
+        if solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, found {solver!r}")
+        z0 = guess if isinstance(guess, np.ndarray) else self.pack(guess)
+        if solver == "ipopt":
+            return self._solve_ipopt(z0, max_iterations, tolerance, progress)
+        return self._solve_slsqp(z0, max_iterations, tolerance, progress)
+
+    def decision_vector(self, solution: TrajectorySolution) -> np.ndarray:
+        """The scaled decision vector of a solution on this grid (a warm start)."""
+        guess = TrajectoryGuess(solution.time_s, solution.states, solution.controls)
+        return self.pack(guess)
+
+    def _solve_ipopt(self, z0, max_iterations, tolerance, progress):
+        options = {"ipopt.max_iter": int(max_iterations), "ipopt.tol": float(tolerance),
+                   "ipopt.constr_viol_tol": 1e-9, "ipopt.print_level": int(__import__("os").environ.get("IPOPT_PRINT", "0")), "print_time": False,
+                   "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive"}
+        callback = _IpoptProgress(self._z.numel(), self._g.numel(), progress) \
+            if progress else None
+        if callback is not None:
+            options["iteration_callback"] = callback
+        nlp = {"x": self._z, "f": self._f, "g": self._g}
+        solver = ca.nlpsol("multiple_shooting", "ipopt", nlp, options)
+        start = time.perf_counter()
+        result = solver(x0=z0, lbx=self.z_lower, ubx=self.z_upper, lbg=self.g_lower,
+                        ubg=self.g_upper)
+        wall = time.perf_counter() - start
+        stats = solver.stats()
+        status = str(stats.get("return_status", "unknown"))
+        converged = bool(stats.get("success", False))
+        return self._solution(np.asarray(result["x"]).ravel(), "ipopt", converged, status,
+                              stats.get("iter_count", 0), wall, float(result["f"]))
+
+    def _solve_slsqp(self, z0, max_iterations, tolerance, progress):
+        f = ca.Function("f", [self._z], [self._f])
+        grad = ca.Function("grad", [self._z], [ca.gradient(self._f, self._z)])
+        jac = ca.Function("jac", [self._z], [ca.jacobian(self._g, self._z)])
+        g = self._g_function
+        lo, hi = self.g_lower, self.g_upper
+        equal = np.isclose(lo, hi)
+        lower_rows = ~equal & np.isfinite(lo)
+        upper_rows = ~equal & np.isfinite(hi)
+
+        def g_eq(z):
+            return np.asarray(g(z)).ravel()[equal] - lo[equal]
+
+        def g_in(z):
+            values = np.asarray(g(z)).ravel()
+            return np.concatenate([values[lower_rows] - lo[lower_rows],
+                                   hi[upper_rows] - values[upper_rows]])
+
+        def j_eq(z):
+            return np.asarray(jac(z).full())[equal]
+
+        def j_in(z):
+            full = np.asarray(jac(z).full())
+            return np.vstack([full[lower_rows], -full[upper_rows]])
+
+        constraints = [{"type": "eq", "fun": g_eq, "jac": j_eq}]
+        if np.any(lower_rows) or np.any(upper_rows):
+            constraints.append({"type": "ineq", "fun": g_in, "jac": j_in})
+        iteration = [0]
+
+        def report(z):
+            iteration[0] += 1
+            if progress is not None:
+                defect, excess = self._measure(z)
+                progress(iteration[0], float(f(z)) * self.problem.objective_scale,
+                         max(defect, excess))
+
+        start = time.perf_counter()
+        result = minimize(lambda z: float(f(z)), z0, jac=lambda z: np.asarray(grad(z)).ravel(),
+                          bounds=list(zip(self.z_lower, self.z_upper, strict=True)),
+                          constraints=constraints, method="SLSQP", callback=report,
+                          options={"maxiter": int(max_iterations), "ftol": float(tolerance)})
+        wall = time.perf_counter() - start
+        return self._solution(result.x, "slsqp", bool(result.success), result.message,
+                              result.nit, wall, float(result.fun))
+
+
+class _IpoptProgress(ca.Callback):
+    """CasADi iteration callback: reports (iteration, objective, constraint violation)."""
+
+    def __init__(self, nx: int, ng: int, progress: ProgressCallback):
+        ca.Callback.__init__(self)
+        self.nx, self.ng, self.progress, self.iteration = nx, ng, progress, 0
+        self.construct("ipopt_progress", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        name = ca.nlpsol_out(i)
+        if name in ("f",):
+            return ca.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.nx)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.ng)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        self.iteration += 1
+        self.progress(self.iteration, float(arg[1]), float("nan"))
+        return [0]
