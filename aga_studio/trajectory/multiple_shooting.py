@@ -248,9 +248,9 @@ class MultipleShooting:
                               stats.get("iter_count", 0), wall, float(result["f"]))
 
     def _solve_slsqp(self, z0, max_iterations, tolerance, progress):
-        f = ca.Function("f", [self._z], [self._f])
-        grad = ca.Function("grad", [self._z], [ca.gradient(self._f, self._z)])
-        jac = ca.Function("jac", [self._z], [ca.jacobian(self._g, self._z)])
+        f = ca.Function("objective", [self._z], [self._f])
+        grad = ca.Function("objective_gradient", [self._z], [ca.gradient(self._f, self._z)])
+        jac = ca.Function("constraint_jacobian", [self._z], [ca.jacobian(self._g, self._z)])
         g = self._g_function
         lo, hi = self.g_lower, self.g_upper
         equal = np.isclose(lo, hi)
