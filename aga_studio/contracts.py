@@ -29,6 +29,12 @@ from aga_studio.physics.gas.tables import FlowTables
 from aga_studio.physics.glide import GlideResult
 from aga_studio.physics.heating import HeatingResult
 from aga_studio.physics.mesh import PanelMesh
+from aga_studio.trajectory.ocp import (
+    OptimalControlProblem,
+    ProgressCallback,
+    TrajectoryGuess,
+    TrajectorySolution,
+)
 
 
 class PluginParams(BaseModel):
@@ -207,6 +213,23 @@ class Study(Plugin):
         """Compute and write every table through context.write_table."""
 
 
+class TrajectoryOptimizer(Plugin):
+    """Optimal control of one trajectory (aga_studio.trajectory.ocp): a direct method with its
+    NLP or convex solver. Different from Optimizer, the population optimizers of design vectors.
+    """
+
+    @abstractmethod
+    def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,
+              progress: ProgressCallback | None = None) -> TrajectorySolution:
+        """Solve `problem` from `guess`; progress(iteration, objective, violation) after every
+        solver iteration. Returns the solution on the method's N+1 nodes: time_s (N+1,) s from
+        0 to final_time_s, states (N+1, problem.n_states) and controls (N+1, problem.n_controls)
+        in the problem's physical units, objective (the problem's J, minimized), converged,
+        message (the solver's reason), iterations, wall_time_s, max_defect and
+        max_path_violation (scaled). A solver that fails returns converged=False with its
+        reason, never raises. The runner checks every array for shape and finiteness."""
+
+
 #: the contract class of each plugin kind; the entry-point group is "aga_studio.<kind>"
 KIND_CONTRACTS: dict[str, type[Plugin]] = {
     "geometry": GeometryModel,
@@ -215,6 +238,7 @@ KIND_CONTRACTS: dict[str, type[Plugin]] = {
     "heating": HeatingModel,
     "dynamics": DynamicsModel,
     "optimizer": Optimizer,
+    "trajectory": TrajectoryOptimizer,
     "atmosphere": AtmosphereModel,
     "study": Study,
 }

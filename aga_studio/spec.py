@@ -13,7 +13,8 @@ from aga_studio.errors import UserInputError
 from aga_studio.registry import format_validation_error, plugin_class, plugin_names, validate_params
 
 #: config groups whose option selects a plugin by its registered name (`plugin: NAME`)
-MODEL_GROUPS = ("atmosphere", "geometry", "gas", "aerodynamics", "heating", "dynamics", "optimizer")
+MODEL_GROUPS = ("atmosphere", "geometry", "gas", "aerodynamics", "heating", "dynamics", "optimizer",
+                "trajectory")
 
 
 class StrictModel(BaseModel):
@@ -96,6 +97,7 @@ class RootSpec(StrictModel):
     heating: dict[str, Any] | None = None
     dynamics: dict[str, Any] | None = None
     optimizer: dict[str, Any] | None = None
+    trajectory: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True)

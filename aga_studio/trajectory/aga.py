@@ -39,19 +39,13 @@ from aga_studio.physics.flyby import (
 )
 from aga_studio.physics.point_mass import planar_rates
 from aga_studio.trajectory.ocp import OptimalControlProblem, TrajectoryGuess
+from aga_studio.trajectory.smooth import SmoothTable, smooth_abs
 
 STATE_NAMES = ("altitude_m", "lon_rad", "speed_m_s", "gamma_rad")
 CONTROL_NAMES = ("lambda",)
 #: |lambda| below this is rounded off (smooth_abs): the inverted vehicle's C_D(|C_L|) has a cusp
 #: at zero lift, and Newton steps across a cusp fail (IPOPT wanders without converging)
 LAMBDA_ROUNDING = 0.1
-
-
-def smooth_abs(x, width):
-    """|x|, exact for |x| >= width and the even quartic 3w/8 + 3x^2/(4w) - x^4/(8w^3) inside,
-    which matches |x| in value, slope and curvature at +-width (C^2)."""
-    quartic = 3.0 * width / 8.0 + 3.0 * x**2 / (4.0 * width) - x**4 / (8.0 * width**3)
-    return ca.if_else(x**2 < width**2, quartic, ca.fabs(x))
 
 
 @dataclass(frozen=True)
@@ -91,23 +85,6 @@ class AgaVehicle:
     cl_grid: np.ndarray
     polar_altitudes_m: np.ndarray
     drag: np.ndarray
-
-
-@dataclass(frozen=True)
-class SmoothTable:
-    """Samples of a smooth model on a grid (one array of nodes per dimension; values shaped
-    like the grid) and the cubic B-spline through them (casadi, C^2)."""
-
-    grids: tuple[np.ndarray, ...]
-    values: np.ndarray
-
-    def spline(self, name: str) -> ca.Function:
-        return ca.interpolant(name, "bspline", [list(map(float, g)) for g in self.grids],
-                              np.asarray(self.values, dtype=float).ravel(order="F").tolist())
-
-    def clamp(self, dimension: int, value):
-        grid = self.grids[dimension]
-        return ca.fmin(ca.fmax(value, float(grid[0])), float(grid[-1]))
 
 
 @dataclass(frozen=True)

@@ -229,7 +229,7 @@ class MultipleShooting:
 
     def _solve_ipopt(self, z0, max_iterations, tolerance, progress):
         options = {"ipopt.max_iter": int(max_iterations), "ipopt.tol": float(tolerance),
-                   "ipopt.constr_viol_tol": 1e-9, "ipopt.print_level": int(__import__("os").environ.get("IPOPT_PRINT", "0")), "print_time": False,
+                   "ipopt.constr_viol_tol": 1e-9, "ipopt.print_level": 0, "print_time": False,
                    "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive"}
         callback = _IpoptProgress(self._z.numel(), self._g.numel(), progress) \
             if progress else None

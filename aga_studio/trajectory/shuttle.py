@@ -34,6 +34,7 @@ import numpy as np
 
 from aga_studio.physics.point_mass import point_mass_rates
 from aga_studio.trajectory.ocp import OptimalControlProblem, TrajectoryGuess
+from aga_studio.trajectory.smooth import SmoothTable
 
 FT = 0.3048  # m
 SLUG_FT3 = 515.378818  # kg/m^3 in one slug/ft^3
@@ -89,26 +90,43 @@ def heating_w_m2(data: ShuttleData, density, speed_m_s, alpha_rad, ops=np):
     return q_alpha * q_r * BTU_FT2_S
 
 
-def shuttle_problem(data: ShuttleData = ShuttleData(),
-                    heating_limit_btu_ft2_s: float | None = None) -> OptimalControlProblem:
+def shuttle_functions(data: ShuttleData = ShuttleData(),
+                      log_density: SmoothTable | None = None) -> dict[str, ca.Function]:
+    """casadi Functions of (x, u): "dynamics" (dx/dt), "heating" (W/m^2) and "outputs"
+    (density kg/m^3, C_L, C_D, heating W/m^2). log_density: log rho (kg/m^3) over altitude (m)
+    sampled from an atmosphere model (a plugin); None: Betts' exponential in closed form."""
     x = ca.SX.sym("x", 6)
     u = ca.SX.sym("u", 2)
     radius, lon, lat, speed, gamma, psi = (x[i] for i in range(6))
     alpha, bank = u[0], u[1]
     altitude = radius - data.planet_radius_m
-    rho = density_kg_m3(data, altitude, ca)
+    if log_density is None:
+        rho = density_kg_m3(data, altitude, ca)
+    else:
+        rho = ca.exp(log_density.spline("log_density")(log_density.clamp(0, altitude)))
     cl, cd = aerodynamic_coefficients(data, alpha)
     pressure_area = 0.5 * rho * speed**2 * data.reference_area_m2 / data.mass_kg
     rates = point_mass_rates(radius, lon, lat, speed, gamma, psi, pressure_area * cl,
                              pressure_area * cd, bank, data.mu_m3_s2, ca)
-    dynamics = ca.Function("shuttle_dynamics", [x, u], [ca.vertcat(*rates)])
     q = heating_w_m2(data, rho, speed, alpha, ca)
-    path = ca.Function("shuttle_path", [x, u], [q])
+    return {"dynamics": ca.Function("shuttle_dynamics", [x, u], [ca.vertcat(*rates)]),
+            "heating": ca.Function("shuttle_heating", [x, u], [q]),
+            "outputs": ca.Function("shuttle_outputs", [x, u], [ca.vertcat(rho, cl, cd, q)])}
+
+
+def shuttle_problem(data: ShuttleData = ShuttleData(),
+                    heating_limit_btu_ft2_s: float | None = None,
+                    log_density: SmoothTable | None = None) -> OptimalControlProblem:
+    """Betts' problem in SI, with the heating limit (BTU/ft^2/s, None: no limit) as the path
+    constraint; log_density as for shuttle_functions."""
+    if heating_limit_btu_ft2_s is not None and not heating_limit_btu_ft2_s > 0:
+        raise ValueError(f"the heating limit must be > 0 BTU/ft^2/s, found "
+                         f"{heating_limit_btu_ft2_s}")
+    functions = shuttle_functions(data, log_density)
     x0 = ca.SX.sym("x0", 6)
     xf = ca.SX.sym("xf", 6)
     tf = ca.SX.sym("tf")
     objective = ca.Function("crossrange", [x0, xf, tf], [-xf[2]])
-
     r0 = data.planet_radius_m + data.initial_altitude_m
     rf = data.planet_radius_m + data.final_altitude_m
     initial = np.array([r0, 0.0, 0.0, data.initial_speed_m_s, data.initial_gamma_rad, 0.0])
@@ -116,7 +134,7 @@ def shuttle_problem(data: ShuttleData = ShuttleData(),
     limit = inf if heating_limit_btu_ft2_s is None else heating_limit_btu_ft2_s * BTU_FT2_S
     return OptimalControlProblem(
         name="shuttle_reentry",
-        state_names=STATE_NAMES, control_names=CONTROL_NAMES, dynamics=dynamics,
+        state_names=STATE_NAMES, control_names=CONTROL_NAMES, dynamics=functions["dynamics"],
         state_scale=np.array([data.planet_radius_m, 1.0, 1.0, data.initial_speed_m_s, 0.1, 1.0]),
         control_scale=np.array([1.0, 1.0]), time_scale_s=1000.0,
         state_lower=np.array([rf - 1.0, -math.pi, -math.radians(89.0), 1.0,
@@ -129,7 +147,7 @@ def shuttle_problem(data: ShuttleData = ShuttleData(),
         final_upper=np.array([rf, inf, inf, data.final_speed_m_s, data.final_gamma_rad, inf]),
         final_time_bounds_s=(500.0, 4000.0),
         objective=objective, objective_scale=1.0,
-        path=path, path_names=("heating_w_m2",), path_lower=np.array([0.0]),
+        path=functions["heating"], path_names=("heating_w_m2",), path_lower=np.array([0.0]),
         path_upper=np.array([limit]), path_scale=np.array([70.0 * BTU_FT2_S]),
     )
 

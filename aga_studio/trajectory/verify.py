@@ -43,7 +43,7 @@ def verify(problem: OptimalControlProblem, solution: TrajectorySolution,
     errors = np.zeros(t.size - 1)
     dense_t, dense_x, dense_u = [], [], []
     for k in range(t.size - 1):
-        def rate(time, x):
+        def rate(time, x, k=k):
             u = _control(solution, k, time)
             return np.asarray(problem.dynamics(x, u)).ravel()
 

@@ -1,0 +1,370 @@
+"""Study `mars_refinement`: optimal guidance of the atmospheric pass (paper section V, Table 3,
+Figs. 9-13).
+
+For each vehicle (Table 2's three as the default mars_pareto run selects them, shipped with the
+package; or the `selected.parquet` of a mars_pareto run; or the `design` block), the
+equilibrium-glide approximation is dropped: the trajectory optimizer maximizes V_s+ from the
+atmosphere interface back to it, with the stagnation heating limited to the vehicle's heating on
+the Pareto front (aga_studio.trajectory.aga). Every solution is verified independently of its
+transcription (aga_studio.trajectory.verify; the heating also with the heating plugin itself
+along the re-integrated segments), and optionally re-solved on twice the nodes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from pydantic import Field, model_validator
+from tqdm import tqdm
+
+from aga_studio.builtin.evaluation import DESIGN_VARIABLES, DesignEvaluator
+from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
+from aga_studio.builtin.studies.mars_design import DesignParams, EvaluationParams, build_evaluator
+from aga_studio.builtin.trajectory import checked_solution
+from aga_studio.contracts import Study, StudyContext, TrajectoryOptimizer
+from aga_studio.errors import UserInputError
+from aga_studio.physics.flyby import (
+    excess_speed_m_s,
+    heliocentric_speed_m_s,
+    planar_bending_rad,
+)
+from aga_studio.trajectory.aga import AgaScenario, aga_problem, glide_guess
+from aga_studio.trajectory.ocp import TrajectorySolution
+from aga_studio.trajectory.verify import verify
+
+BUILTIN_PREFIX = "builtin:"
+
+
+class MarsRefinementParams(EvaluationParams):
+    vehicles_csv: str = Field("builtin:mars_refinement_vehicles.csv", description="CSV of "
+                              "vehicles: a `vehicle` name, the design vector and the heating "
+                              "limit q_stag_w_cm2 (builtin: a file shipped with aga-studio)")
+    pareto_run: str | None = Field(None, description="a mars_pareto run directory: refine the "
+                                   "vehicles of its selected.parquet instead")
+    vehicles: list[str] | None = Field(None, description="refine only these vehicles")
+    q_max_w_cm2: float | None = Field(None, gt=0, description="heating limit of a design given "
+                                      "by the design block (default: its own Pareto heating)")
+    min_altitude_m: float = Field(15000.0, gt=0, description="lowest altitude the pass may fly")
+    polar_altitude_step_m: float = Field(5000.0, gt=0, description="spacing of the altitude "
+                                         "nodes of the vehicle's polar (gas tables at each)")
+    node_doubling_check: bool = Field(True, description="re-solve on twice the nodes and report "
+                                      "the change of V_s+ (discretization check)")
+
+    @model_validator(mode="after")
+    def _readable_vehicles(self) -> MarsRefinementParams:
+        if self.pareto_run is not None:
+            path = Path(self.pareto_run).expanduser() / "selected.parquet"
+            if not path.is_file():
+                raise ValueError(f"pareto_run: {path} not found (a mars_pareto run directory "
+                                 "holds selected.parquet)")
+        else:
+            read_vehicles_csv(self.vehicles_csv)
+        return self
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    name: str
+    design: dict[str, float]
+    q_max_w_cm2: float | None  # None: the design's own simplified-model heating
+
+
+def _csv_path(name: str) -> Path:
+    if name.startswith(BUILTIN_PREFIX):
+        return Path(str(resources.files("aga_studio.data") / name[len(BUILTIN_PREFIX):]))
+    return Path(name).expanduser()
+
+
+def read_vehicles_csv(name: str) -> list[Vehicle]:
+    path = _csv_path(name)
+    if not path.is_file():
+        raise ValueError(f"vehicles_csv: {path} not found")
+    try:
+        frame = pd.read_csv(path, comment="#")
+    except (ValueError, UnicodeDecodeError) as error:
+        raise ValueError(f"vehicles_csv: {path}: {error}") from None
+    missing = [c for c in ("vehicle", *DESIGN_VARIABLES, "q_stag_w_cm2")
+               if c not in frame.columns]
+    if missing:
+        raise ValueError(f"vehicles_csv: {path}: missing columns {', '.join(missing)}")
+    vehicles = []
+    for number, row in enumerate(frame.itertuples(index=False), start=1):
+        values = row._asdict()
+        try:
+            design = {k: float(values[k]) for k in DESIGN_VARIABLES}
+            limit = float(values["q_stag_w_cm2"])
+        except (TypeError, ValueError):
+            raise ValueError(f"vehicles_csv: {path}: row {number} has a non-number") from None
+        if not all(math.isfinite(v) for v in (*design.values(), limit)) or limit <= 0:
+            raise ValueError(f"vehicles_csv: {path}: row {number} needs finite values and "
+                             "q_stag_w_cm2 > 0")
+        vehicles.append(Vehicle(str(values["vehicle"]), design, limit))
+    if not vehicles:
+        raise ValueError(f"vehicles_csv: {path}: no vehicles")
+    return vehicles
+
+
+def _pareto_vehicles(run_dir: str) -> list[Vehicle]:
+    frame = pd.read_parquet(Path(run_dir).expanduser() / "selected.parquet")
+    return [Vehicle(str(row["label"]), {k: float(row[k]) for k in DESIGN_VARIABLES},
+                    float(row["q_stag_w_cm2"])) for _, row in frame.iterrows()]
+
+
+class MarsRefinementStudy(Study):
+    Params = MarsRefinementParams
+    DesignParams = DesignParams
+    summary = "optimal control of the AGA pass for chosen vehicles (paper V, Table 3)"
+    tables = ("refinement", "trajectory")
+
+    def run(self, context: StudyContext) -> None:
+        p = self.params
+        if context.config.get("design"):
+            vehicles = [Vehicle("design", DesignParams(**context.config["design"]).model_dump(),
+                                p.q_max_w_cm2)]
+        elif p.pareto_run is not None:
+            vehicles = _pareto_vehicles(p.pareto_run)
+        else:
+            vehicles = read_vehicles_csv(p.vehicles_csv)
+        if p.vehicles is not None:
+            unknown = sorted(set(p.vehicles) - {v.name for v in vehicles})
+            if unknown:
+                raise UserInputError(f"study.vehicles: unknown {', '.join(unknown)}; available: "
+                                     f"{', '.join(v.name for v in vehicles)}")
+            vehicles = [v for v in vehicles if v.name in p.vehicles]
+        planet = context.planet
+        scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
+                               planet.atmosphere_interface_altitude_m, p.v_inf_minus_m_s,
+                               p.heliocentric_speed_m_s, math.radians(p.approach_angle_deg))
+        low = p.min_altitude_m - 5000.0
+        high = scenario.interface_altitude_m + 5000.0
+        evaluator = build_evaluator(context, p.model_copy(
+            update={"table_altitude_step_m": p.polar_altitude_step_m}), [low, high])
+        optimizer = context.load_model("trajectory")
+        assert isinstance(optimizer, TrajectoryOptimizer)
+        name = context.validated.models["trajectory"].name
+        rows, trajectories = [], []
+        for vehicle in vehicles:
+            row, trajectory = self._refine(context, evaluator, optimizer, name, scenario,
+                                           vehicle, polar_altitudes(low, high,
+                                                                    p.polar_altitude_step_m))
+            rows.append(row)
+            if trajectory is not None:
+                trajectories.append(trajectory)
+        refinement = pd.DataFrame(rows)
+        context.write_table("refinement", refinement)
+        trajectory = (pd.concat(trajectories, ignore_index=True) if trajectories
+                      else pd.DataFrame({"vehicle": pd.Series(dtype=str)}))
+        context.write_table("trajectory", trajectory)
+        if trajectories:
+            figures(refinement, trajectory, scenario, context.run_dir)
+
+    def _refine(self, context: StudyContext, evaluator: DesignEvaluator,
+                optimizer: TrajectoryOptimizer, plugin_name: str, scenario: AgaScenario,
+                vehicle: Vehicle, altitudes: np.ndarray) -> tuple[dict, pd.DataFrame | None]:
+        p = self.params
+        simplified, history = evaluator.evaluate(vehicle.design, with_history=True)
+        limit = vehicle.q_max_w_cm2 if vehicle.q_max_w_cm2 is not None \
+            else simplified["q_stag_w_cm2"]
+        row: dict = {"vehicle": vehicle.name, **vehicle.design, "q_limit_w_cm2": limit,
+                     "v_s_plus_simplified_m_s": simplified["v_s_plus_m_s"],
+                     "bending_simplified_deg": simplified["bending_deg"],
+                     "trajectory_plugin": plugin_name}
+        if history is None or not simplified["feasible"]:
+            row.update(converged=False, message=f"no equilibrium glide to start from: "
+                       f"{simplified['infeasible_reason']}")
+            return row, None
+        try:
+            models, summary = vehicle_models(evaluator, vehicle.design, scenario, altitudes,
+                                             p.min_altitude_m)
+            problem, functions = aga_problem(scenario, models, float(limit), p.min_altitude_m)
+        except ValueError as error:
+            row.update(converged=False, message=str(error))
+            return row, None
+        guess = glide_guess(scenario, models.vehicle, vehicle.design["altitude_m"],
+                            history.time_s, np.radians(history.arc_angle_deg),
+                            history.speed_m_s, history.cl)
+        bar = tqdm(desc=f"refining {vehicle.name}", unit="iteration",
+                   disable=not context.validated.spec.run.progress)
+
+        def progress(iteration, objective, violation):
+            bar.update(1)
+            bar.set_postfix_str(f"V_s+ {-objective:.1f} m/s")
+
+        solution = checked_solution(plugin_name, problem,
+                                    optimizer.solve(problem, guess, progress))
+        bar.close()
+        row.update(summary, **self._outcome(scenario, solution), solver=solution.solver,
+                   converged=solution.converged, message=solution.message,
+                   iterations=solution.iterations, wall_time_s=solution.wall_time_s,
+                   nodes=solution.time_s.size, max_defect=solution.max_defect)
+        if not solution.converged:
+            return row, None
+        check = verify(problem, solution)
+        # the heating plugin itself (not its spline) on the dense grid of the re-integration
+        h_dense = check.dense_states[:, 0]
+        rho_dense = evaluator.atmosphere.state(h_dense).density_kg_m3
+        q_dense = np.asarray(evaluator.heating.stagnation(
+            rho_dense, check.dense_states[:, 2], vehicle.design["nose_radius_m"],
+            evaluator.material).q_total_w_cm2)
+        trajectory = self._trajectory(vehicle, evaluator, functions, solution)
+        q_nodes = trajectory["q_total_w_cm2"].to_numpy()
+        altitude = trajectory["altitude_m"].to_numpy()
+        active = np.flatnonzero(q_nodes >= 0.999 * limit)
+        lowest = int(np.argmin(altitude))
+        bulk = altitude < 60000.0
+        row.update(
+            max_segment_error=check.max_segment_error,
+            max_path_excess=check.max_path_excess,
+            q_max_w_cm2=float(np.max(q_dense)), q_max_over_limit=float(np.max(q_dense)) / limit,
+            min_altitude_m=float(altitude[lowest]),
+            time_of_min_altitude_s=float(trajectory["time_s"].iloc[lowest]),
+            time_heating_limit_active_s=float(trajectory["time_s"].iloc[active[0]])
+            if active.size else math.nan,
+            heating_limit_before_lowest_point=float(active.size > 0 and active[0] < lowest),
+            lambda_bulk_median=float(np.median(trajectory["lambda"].to_numpy()[bulk]))
+            if bulk.any() else math.nan,
+            l_over_d_fraction_bulk_median=float(np.median(
+                trajectory["l_over_d_fraction_of_max"].to_numpy()[bulk]))
+            if bulk.any() else math.nan)
+        if p.node_doubling_check and "nodes" in type(optimizer).Params.model_fields:
+            finer = type(optimizer)(optimizer.params.model_copy(
+                update={"nodes": 2 * optimizer.params.nodes}))
+            doubled = checked_solution(plugin_name, problem, finer.solve(problem, guess))
+            v_doubled = self._outcome(scenario, doubled)["v_s_plus_m_s"]
+            row.update(v_s_plus_doubled_nodes_m_s=v_doubled,
+                       node_doubling_change=abs(v_doubled / row["v_s_plus_m_s"] - 1.0))
+        return row, trajectory
+
+    @staticmethod
+    def _outcome(scenario: AgaScenario, solution: TrajectorySolution) -> dict:
+        """Table 3's quantities recomputed from the entry and exit states by the patched-conic
+        code (not taken from the optimizer's objective)."""
+        entry, exit_ = solution.states[0], solution.states[-1]
+        r_in = scenario.planet_radius_m + entry[0]
+        r_out = scenario.planet_radius_m + exit_[0]
+        bending = float(planar_bending_rad(entry[1], r_in, entry[2], entry[3], exit_[1], r_out,
+                                           exit_[2], exit_[3], scenario.mu_m3_s2))
+        with np.errstate(invalid="ignore"):
+            v_inf_plus = float(excess_speed_m_s(r_out, exit_[2], scenario.mu_m3_s2))
+        return {
+            "v_inf_minus_m_s": scenario.v_inf_minus_m_s,
+            "v_s_minus_m_s": float(heliocentric_speed_m_s(
+                scenario.planet_speed_m_s, scenario.v_inf_minus_m_s,
+                scenario.approach_angle_rad)),
+            "v_inf_plus_m_s": v_inf_plus,
+            "v_s_plus_m_s": float(heliocentric_speed_m_s(
+                scenario.planet_speed_m_s, v_inf_plus, scenario.approach_angle_rad - bending)),
+            "bending_deg": math.degrees(bending),
+            "atmospheric_arc_deg": math.degrees(exit_[1] - entry[1]),
+            "entry_flight_path_angle_deg": math.degrees(entry[3]),
+            "exit_flight_path_angle_deg": math.degrees(exit_[3]),
+            "time_in_atmosphere_s": solution.final_time_s}
+
+    @staticmethod
+    def _trajectory(vehicle: Vehicle, evaluator: DesignEvaluator, functions,
+                    solution: TrajectorySolution) -> pd.DataFrame:
+        x, lam = solution.states, solution.controls[:, 0]
+        n = solution.time_s.size
+        cl, cd = (np.asarray(v).ravel() for v in functions.coefficients.map(n)(lam, x[:, 0]))
+        # (L/D)max at each node's altitude: lambda = 1 there by definition of lambda
+        cl_best, cd_best = (np.asarray(v).ravel()
+                            for v in functions.coefficients.map(n)(np.ones(n), x[:, 0]))
+        rho = evaluator.atmosphere.state(x[:, 0]).density_kg_m3
+        heat = evaluator.heating.stagnation(rho, x[:, 2], vehicle.design["nose_radius_m"],
+                                            evaluator.material)
+        return pd.DataFrame({
+            "vehicle": vehicle.name, "node": np.arange(n), "time_s": solution.time_s,
+            "altitude_m": x[:, 0], "lon_deg": np.degrees(x[:, 1]), "speed_m_s": x[:, 2],
+            "gamma_deg": np.degrees(x[:, 3]), "lambda": lam, "cl": cl, "cd": cd,
+            "l_over_d": np.abs(cl) / cd,
+            "l_over_d_fraction_of_max": (np.abs(cl) / cd) / (cl_best / cd_best),
+            "density_kg_m3": rho, "q_conv_w_cm2": np.asarray(heat.q_conv_w_cm2),
+            "q_rad_w_cm2": np.asarray(heat.q_rad_w_cm2),
+            "q_total_w_cm2": np.asarray(heat.q_total_w_cm2),
+            "wall_temp_k": np.asarray(heat.wall_temperature_k)})
+
+
+def figures(refinement: pd.DataFrame, trajectory: pd.DataFrame, scenario: AgaScenario,
+            run_dir: Path) -> None:
+    """Figs. 9-13 of the paper from the stored tables."""
+    import matplotlib.pyplot as plt
+
+    groups = list(trajectory.groupby("vehicle", sort=False))
+    for column, factor, label, name in (
+            ("altitude_m", 1e-3, "altitude, km", "refinement_altitude.png"),
+            ("lambda", 1.0, r"$\lambda = C_L / C_{L,(L/D)max}$", "refinement_lambda.png"),
+            ("speed_m_s", 1e-3, "speed, km/s", "refinement_speed.png")):
+        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        for vehicle, rows in groups:
+            ax.plot(rows.time_s, rows[column] * factor, label=vehicle)
+        ax.set(xlabel="time, s", ylabel=label)
+        ax.grid(alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        save_figure(fig, run_dir / name)
+
+    # Fig. 12: the planetocentric trajectory, planet to scale, and the altitude along it
+    fig, (ax_plane, ax_profile) = plt.subplots(1, 2, figsize=(12, 5.5))
+    radius_km = scenario.planet_radius_m / 1e3
+    ax_plane.add_patch(plt.Circle((0, 0), radius_km, color="#c1440e", alpha=0.8))
+    ax_plane.add_patch(plt.Circle((0, 0), radius_km + scenario.interface_altitude_m / 1e3,
+                                  fill=False, ls=":", color="0.4"))
+    for vehicle, rows in groups:
+        r = radius_km + rows.altitude_m / 1e3
+        lon = np.radians(rows.lon_deg)
+        ax_plane.plot(r * np.cos(lon), r * np.sin(lon), label=vehicle)
+        ax_profile.plot(rows.lon_deg, rows.altitude_m / 1e3, label=vehicle)
+    limit = 1.15 * (radius_km + scenario.interface_altitude_m / 1e3)
+    ax_plane.set(xlim=(-limit, limit), ylim=(-limit, limit), xlabel="x, km", ylabel="y, km",
+                 title="planetocentric trajectory (Mars to scale, interface dotted)")
+    ax_plane.set_aspect("equal")
+    ax_plane.legend()
+    ax_profile.set(xlabel="longitude travelled, deg", ylabel="altitude, km",
+                   title="altitude along the pass")
+    ax_profile.grid(alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, run_dir / "refinement_trajectory.png")
+
+    # Fig. 13: velocity vectors V_p, V_inf-, V_inf+, V_s-, V_s+ (heliocentric, km/s)
+    fig, ax = plt.subplots(figsize=(6.5, 6.0))
+    vp = np.array([scenario.planet_speed_m_s, 0.0]) / 1e3
+    alpha = scenario.approach_angle_rad
+    v_in = scenario.v_inf_minus_m_s / 1e3 * np.array([math.cos(alpha), math.sin(alpha)])
+
+    def arrow(start, vector, color, label, ls="-"):
+        ax.annotate("", xy=start + vector, xytext=start,
+                    arrowprops={"arrowstyle": "->", "color": color, "lw": 1.6, "ls": ls})
+        ax.plot([], [], color=color, ls=ls, label=label)
+
+    arrow(np.zeros(2), vp, "k", "$V_p$")
+    arrow(vp, v_in, "0.5", r"$V_\infty^-$")
+    arrow(np.zeros(2), vp + v_in, "0.5", "$V_s^-$", ls="--")
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for color, (_, row) in zip(colors, refinement.iterrows(), strict=False):
+        if not row.get("converged", False):
+            continue
+        angle = alpha - math.radians(row["bending_deg"])
+        v_out = row["v_inf_plus_m_s"] / 1e3 * np.array([math.cos(angle), math.sin(angle)])
+        arrow(vp, v_out, color, rf"$V_\infty^+$ {row['vehicle']}")
+        arrow(np.zeros(2), vp + v_out, color, f"$V_s^+$ {row['vehicle']}", ls="--")
+    tips = [vp, vp + v_in] + [vp + row["v_inf_plus_m_s"] / 1e3 * np.array(
+        [math.cos(alpha - math.radians(row["bending_deg"])),
+         math.sin(alpha - math.radians(row["bending_deg"]))])
+        for _, row in refinement.iterrows() if row.get("converged", False)]
+    points = np.vstack([np.zeros(2), *tips])
+    margin = 2.0
+    ax.set(xlim=(points[:, 0].min() - margin, points[:, 0].max() + margin),
+           ylim=(points[:, 1].min() - margin, points[:, 1].max() + margin))
+    ax.set_aspect("equal")
+    ax.set(xlabel="along $V_p$, km/s", ylabel="normal to $V_p$, km/s",
+           title="velocity vectors (heliocentric)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, run_dir / "refinement_velocity_vectors.png")

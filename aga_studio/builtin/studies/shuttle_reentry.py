@@ -1,0 +1,141 @@
+"""Study `shuttle_reentry`: Betts' Space Shuttle maximum-crossrange reentry, the validation of
+the trajectory optimizers on a published optimum (aga_studio.trajectory.shuttle).
+
+Each heating limit of `heating_limits_btu_ft2_s` (null: none) is one case. The density comes
+from the configured atmosphere plugin (Betts' exponential by default, in SI) through a smooth
+table; the vehicle data are the study's parameters, Betts' values in SI by default.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated
+
+import numpy as np
+import pandas as pd
+from pydantic import Field
+from tqdm import tqdm
+
+from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.trajectory import checked_solution
+from aga_studio.contracts import PluginParams, Study, StudyContext, TrajectoryOptimizer
+from aga_studio.trajectory.shuttle import (
+    BTU_FT2_S,
+    ShuttleData,
+    shuttle_functions,
+    shuttle_problem,
+    straight_line_guess,
+)
+from aga_studio.trajectory.smooth import SmoothTable
+from aga_studio.trajectory.verify import verify
+
+_BETTS = ShuttleData()
+
+
+class ShuttleReentryParams(PluginParams):
+    heating_limits_btu_ft2_s: list[Annotated[float, Field(gt=0)] | None] = Field(
+        default_factory=lambda: [None, 70.0], min_length=1,
+        description="one case per limit on the heating rate, BTU/ft^2/s; null: no limit")
+    mass_kg: float = Field(_BETTS.mass_kg, gt=0)
+    reference_area_m2: float = Field(_BETTS.reference_area_m2, gt=0)
+    lift: list[float] = Field(list(_BETTS.lift), min_length=2, max_length=2,
+                              description="C_L = c0 + c1 alpha_deg")
+    drag: list[float] = Field(list(_BETTS.drag), min_length=3, max_length=3,
+                              description="C_D = c0 + c1 alpha_deg + c2 alpha_deg^2")
+    initial_altitude_m: float = Field(_BETTS.initial_altitude_m, gt=0)
+    initial_speed_m_s: float = Field(_BETTS.initial_speed_m_s, gt=0)
+    initial_gamma_deg: float = Field(math.degrees(_BETTS.initial_gamma_rad), gt=-90, lt=90)
+    final_altitude_m: float = Field(_BETTS.final_altitude_m, gt=0)
+    final_speed_m_s: float = Field(_BETTS.final_speed_m_s, gt=0)
+    final_gamma_deg: float = Field(math.degrees(_BETTS.final_gamma_rad), gt=-90, lt=90)
+    guess_final_time_s: float = Field(2000.0, gt=0, description="straight-line guess duration")
+
+
+def case_name(limit: float | None) -> str:
+    return "no heating limit" if limit is None else f"q <= {limit:g}"
+
+
+class ShuttleReentryStudy(Study):
+    Params = ShuttleReentryParams
+    summary = "Betts' shuttle maximum-crossrange reentry (validation of trajectory optimizers)"
+    tables = ("solution", "trajectory")
+
+    def run(self, context: StudyContext) -> None:
+        p = self.params
+        planet = context.planet
+        data = ShuttleData(
+            mu_m3_s2=planet.mu_m3_s2, planet_radius_m=planet.radius_m, mass_kg=p.mass_kg,
+            reference_area_m2=p.reference_area_m2, lift=tuple(p.lift), drag=tuple(p.drag),
+            initial_altitude_m=p.initial_altitude_m, initial_speed_m_s=p.initial_speed_m_s,
+            initial_gamma_rad=math.radians(p.initial_gamma_deg),
+            final_altitude_m=p.final_altitude_m, final_speed_m_s=p.final_speed_m_s,
+            final_gamma_rad=math.radians(p.final_gamma_deg))
+        altitudes = np.arange(0.0, p.initial_altitude_m + 20000.0, 250.0)
+        log_density = SmoothTable((altitudes,),
+                                  np.log(context.atmosphere.state(altitudes).density_kg_m3))
+        optimizer = context.load_model("trajectory")
+        assert isinstance(optimizer, TrajectoryOptimizer)
+        name = context.validated.models["trajectory"].name
+        outputs = shuttle_functions(data, log_density)["outputs"]
+        guess = straight_line_guess(data, p.guess_final_time_s)
+        rows, trajectories = [], []
+        for limit in p.heating_limits_btu_ft2_s:
+            case = case_name(limit)
+            problem = shuttle_problem(data, limit, log_density)
+            bar = tqdm(desc=f"shuttle, {case}", unit="iteration",
+                       disable=not context.validated.spec.run.progress)
+
+            def progress(iteration, objective, violation, bar=bar):
+                bar.update(1)
+                bar.set_postfix_str(f"crossrange {math.degrees(-objective):.4f} deg")
+
+            solution = checked_solution(name, problem, optimizer.solve(problem, guess, progress))
+            bar.close()
+            check = verify(problem, solution)
+            values = np.asarray(outputs.map(solution.time_s.size)(solution.states.T,
+                                                                  solution.controls.T)).T
+            x, u = solution.states, solution.controls
+            rows.append({
+                "case": case, "heating_limit_btu_ft2_s": math.nan if limit is None else limit,
+                "crossrange_deg": math.degrees(x[-1, 2]), "final_time_s": solution.final_time_s,
+                "final_longitude_deg": math.degrees(x[-1, 1]),
+                "peak_heating_btu_ft2_s": float(np.max(check.dense_path)) / BTU_FT2_S
+                if check.dense_path.size else float(np.max(values[:, 3])) / BTU_FT2_S,
+                "converged": solution.converged, "message": solution.message,
+                "trajectory_plugin": name, "solver": solution.solver,
+                "iterations": solution.iterations, "wall_time_s": solution.wall_time_s,
+                "nodes": solution.time_s.size, "max_defect": solution.max_defect,
+                "max_segment_error": check.max_segment_error,
+                "max_path_excess": check.max_path_excess})
+            trajectories.append(pd.DataFrame({
+                "case": case, "time_s": solution.time_s,
+                "altitude_m": x[:, 0] - data.planet_radius_m,
+                "longitude_deg": np.degrees(x[:, 1]), "latitude_deg": np.degrees(x[:, 2]),
+                "speed_m_s": x[:, 3], "gamma_deg": np.degrees(x[:, 4]),
+                "heading_deg": np.degrees(x[:, 5]), "alpha_deg": np.degrees(u[:, 0]),
+                "bank_deg": np.degrees(u[:, 1]), "density_kg_m3": values[:, 0],
+                "cl": values[:, 1], "cd": values[:, 2],
+                "heating_btu_ft2_s": values[:, 3] / BTU_FT2_S}))
+        context.write_table("solution", pd.DataFrame(rows))
+        trajectory = pd.concat(trajectories, ignore_index=True)
+        context.write_table("trajectory", trajectory)
+        _figure(trajectory, context)
+
+
+def _figure(trajectory: pd.DataFrame, context: StudyContext) -> None:
+    import matplotlib.pyplot as plt
+
+    panels = (("altitude_m", 1e-3, "altitude, km"), ("speed_m_s", 1e-3, "speed, km/s"),
+              ("latitude_deg", 1.0, "crossrange (latitude), deg"),
+              ("alpha_deg", 1.0, "angle of attack, deg"), ("bank_deg", 1.0, "bank, deg"),
+              ("heating_btu_ft2_s", 1.0, "heating, BTU/ft²/s"))
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5))
+    for ax, (column, factor, label) in zip(axes.ravel(), panels, strict=True):
+        for case, rows in trajectory.groupby("case", sort=False):
+            ax.plot(rows.time_s, rows[column] * factor, label=case)
+        ax.set(xlabel="time, s", ylabel=label)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle("Space Shuttle maximum-crossrange reentry (Betts, section 6.1)")
+    fig.tight_layout()
+    save_figure(fig, context.run_dir / "shuttle_reentry.png")

@@ -1,0 +1,37 @@
+"""Smooth (C^2) models for derivative-based trajectory optimizers.
+
+Plugins give numbers; an NLP needs twice-differentiable functions with exact derivatives. A
+SmoothTable holds samples of a model on a grid and gives the cubic B-spline through them as a
+casadi Function; smooth_abs rounds off the cusp of |x|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SmoothTable:
+    """Samples of a smooth model on a grid (one array of nodes per dimension; values shaped
+    like the grid) and the cubic B-spline through them (casadi, C^2)."""
+
+    grids: tuple[np.ndarray, ...]
+    values: np.ndarray
+
+    def spline(self, name: str) -> ca.Function:
+        return ca.interpolant(name, "bspline", [list(map(float, g)) for g in self.grids],
+                              np.asarray(self.values, dtype=float).ravel(order="F").tolist())
+
+    def clamp(self, dimension: int, value):
+        grid = self.grids[dimension]
+        return ca.fmin(ca.fmax(value, float(grid[0])), float(grid[-1]))
+
+
+def smooth_abs(x, width):
+    """|x|, exact for |x| >= width and the even quartic 3w/8 + 3x^2/(4w) - x^4/(8w^3) inside,
+    which matches |x| in value, slope and curvature at +-width (C^2)."""
+    quartic = 3.0 * width / 8.0 + 3.0 * x**2 / (4.0 * width) - x**4 / (8.0 * width**3)
+    return ca.if_else(x**2 < width**2, quartic, ca.fabs(x))

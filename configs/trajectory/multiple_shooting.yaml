@@ -1,0 +1,11 @@
+# Direct multiple shooting (paper section V): N segments of fixed RK4 substeps, free final time,
+# controls linear between nodes, path constraints at the nodes and substeps, IPOPT (CasADi).
+# solver: slsqp selects scipy's SQP, the paper's method family, on the same NLP.
+plugin: multiple_shooting
+nodes: 100
+substeps: 4
+control_interpolation: linear
+solver: ipopt
+max_iterations: 1000
+tolerance: 1.0e-8
+control_smoothing: 1.0e-6
