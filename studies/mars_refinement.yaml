@@ -4,7 +4,8 @@
 # with the stagnation heating limited to the vehicle's heating on the Pareto front.
 #   aga-studio run +study=mars_refinement                      Table 2's three vehicles
 #   aga-studio run +study=mars_refinement study.pareto_run=outputs/mars_pareto
-#   aga-studio run +study=mars_refinement design.length_m=20 ... study.q_max_w_cm2=1500
+#   aga-studio run +study=mars_refinement +design.length_m=20 ... +design.altitude_m=30000 \
+#     study.q_max_w_cm2=1500                                   one vehicle of your own
 #   aga-studio run +study=mars_refinement trajectory.solver=slsqp trajectory.nodes=40
 defaults:
   - /geometry@_global_.geometry: power_law_waverider

@@ -256,20 +256,29 @@ class MultipleShooting:
         equal = np.isclose(lo, hi)
         lower_rows = ~equal & np.isfinite(lo)
         upper_rows = ~equal & np.isfinite(hi)
+        cache: dict[str, tuple[bytes, np.ndarray]] = {}
+
+        def cached(name, function, z):  # SLSQP asks for the same point's g and J twice
+            key = z.tobytes()
+            if name not in cache or cache[name][0] != key:
+                value = function(z)
+                value = value.full() if hasattr(value, "full") else value
+                cache[name] = (key, np.asarray(value))
+            return cache[name][1]
 
         def g_eq(z):
-            return np.asarray(g(z)).ravel()[equal] - lo[equal]
+            return cached("g", g, z).ravel()[equal] - lo[equal]
 
         def g_in(z):
-            values = np.asarray(g(z)).ravel()
+            values = cached("g", g, z).ravel()
             return np.concatenate([values[lower_rows] - lo[lower_rows],
                                    hi[upper_rows] - values[upper_rows]])
 
         def j_eq(z):
-            return np.asarray(jac(z).full())[equal]
+            return cached("jac", jac, z)[equal]
 
         def j_in(z):
-            full = np.asarray(jac(z).full())
+            full = cached("jac", jac, z)
             return np.vstack([full[lower_rows], -full[upper_rows]])
 
         constraints = [{"type": "eq", "fun": g_eq, "jac": j_eq}]

@@ -1,0 +1,108 @@
+"""The mars_refinement and shuttle_reentry studies through the real CLI: Table 3 and Betts'
+optimum as declared references, the independent verification, SLSQP against IPOPT, failures as
+rows, and bad input refused before anything is written."""
+
+import json
+
+import pandas as pd
+import pytest
+
+from conftest import run_cli
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")
+
+
+@pytest.fixture(scope="module")
+def refinement(tmp_path_factory, cache):
+    """The default study: Table 2's three vehicles, IPOPT on 100 nodes, node doubling."""
+    work = tmp_path_factory.mktemp("refinement")
+    result = run_cli("run", "+study=mars_refinement", "run.progress=false",
+                     f"run.cache_dir={cache}", "hydra.run.dir=run", cwd=work, timeout=900)
+    assert result.returncode == 0, result.stderr
+    return work / "run"
+
+
+def test_default_refinement_passes_every_declared_reference(refinement):
+    # Table 3 within 1 % (V_s+), 2 % (V_inf+), 3 deg (bending), 10 % (q_max); q_max at the
+    # limit (+0.1 %) on the dense grid with the heating plugin; near-max L/D in the bulk; the
+    # min-heating vehicle's limit binds before its lowest point; DOP853 segment errors < 1e-6;
+    # node doubling < 0.05 % (studies/mars_refinement.yaml).
+    result = run_cli("check", str(refinement), cwd=refinement.parent)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert " 0 failed" in result.stdout
+
+
+def test_refinement_tables_and_figures(refinement):
+    table = pd.read_parquet(refinement / "refinement.parquet")
+    assert list(table.vehicle) == ["soln1", "soln2", "soln3"] and table.converged.all()
+    # the paper: refinement raises every solution above the simplified model
+    assert (table.v_s_plus_m_s > table.v_s_plus_simplified_m_s).all()
+    assert (table.bending_deg > 0).all() and (table.bending_deg < 180).all()
+    trajectory = pd.read_parquet(refinement / "trajectory.parquet")
+    for column in ("time_s", "altitude_m", "lon_deg", "speed_m_s", "gamma_deg", "lambda", "cl",
+                   "cd", "density_kg_m3", "q_conv_w_cm2", "q_rad_w_cm2", "q_total_w_cm2"):
+        assert column in trajectory.columns
+    first = trajectory.groupby("vehicle").first()
+    assert (first.altitude_m == 100000.0).all()  # starts at the interface
+    for name in ("refinement_altitude.png", "refinement_lambda.png", "refinement_speed.png",
+                 "refinement_trajectory.png", "refinement_velocity_vectors.png"):
+        assert (refinement / name).stat().st_size > 10000
+
+
+def test_slsqp_and_ipopt_reach_the_same_mars_optimum(tmp_path, cache):
+    # issue 12: V_s+ within 1 m/s on the same grid (SLSQP is dense: a coarse grid)
+    values = {}
+    for solver in ("ipopt", "slsqp"):
+        result = run_cli("run", "+study=mars_refinement", "run.progress=false",
+                         f"run.cache_dir={cache}", f"hydra.run.dir={solver}",
+                         "study.vehicles=[soln3]", "study.node_doubling_check=false",
+                         "trajectory.nodes=16", f"trajectory.solver={solver}", cwd=tmp_path,
+                         timeout=900)
+        assert result.returncode == 0, result.stderr
+        row = pd.read_parquet(tmp_path / solver / "refinement.parquet").iloc[0]
+        assert row.converged, row.message
+        values[solver] = row.v_s_plus_m_s
+    assert abs(values["ipopt"] - values["slsqp"]) < 1.0
+
+
+def test_an_unattainable_heating_limit_is_a_row_not_a_crash(tmp_path, cache):
+    design = ["+design.length_m=20", "+design.width_m=10", "+design.theta_deg=4.1",
+              "+design.delta_deg=6", "+design.m=0.54", "+design.n=0.9", "+design.nose_radius_m=0.3",
+              "+design.altitude_m=40000"]
+    result = run_cli("run", "+study=mars_refinement", "run.progress=false",
+                     f"run.cache_dir={cache}", "hydra.run.dir=run", *design,
+                     "study.q_max_w_cm2=20", "study.node_doubling_check=false", cwd=tmp_path,
+                     timeout=900)
+    assert result.returncode == 0, result.stderr
+    row = pd.read_parquet(tmp_path / "run" / "refinement.parquet").iloc[0]
+    assert row.vehicle == "design" and not row.converged and row.message
+
+
+@pytest.mark.parametrize("override, key", [
+    ("study.q_max_w_cm2=-5", "study.q_max_w_cm2"),
+    ("trajectory.solver=snopt", "trajectory.solver"),
+    ("trajectory.nodes=1", "trajectory.nodes"),
+    ("study.pareto_run=.", "study"),
+])
+def test_bad_input_is_refused_before_anything_is_written(tmp_path, override, key):
+    result = run_cli("run", "+study=mars_refinement", override, "hydra.run.dir=run",
+                     cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0] and "Traceback" not in result.stderr
+    assert not (tmp_path / "run").exists()
+
+
+def test_shuttle_study_passes_bettss_references(tmp_path):
+    result = run_cli("run", "+study=shuttle_reentry", "run.progress=false", "hydra.run.dir=run",
+                     cwd=tmp_path, timeout=900)
+    assert result.returncode == 0, result.stderr
+    check = run_cli("check", "run", cwd=tmp_path)
+    assert check.returncode == 0, check.stdout + check.stderr
+    solution = pd.read_parquet(tmp_path / "run" / "solution.parquet")
+    assert set(solution.case) == {"no heating limit", "q <= 70"}
+    provenance = json.loads((tmp_path / "run" / "provenance.json").read_text())
+    assert provenance["status"] == "complete"

@@ -1,0 +1,64 @@
+"""Direct multiple shooting on Betts' shuttle reentry, a published optimum (J. T. Betts,
+Practical Methods for Optimal Control and Estimation Using Nonlinear Programming, 2nd ed.,
+section 6.1; Dymos' reentry regression test carries the same numbers), and the segment-wise
+verification that is independent of the transcription."""
+
+import math
+
+import numpy as np
+import pytest
+
+from aga_studio.trajectory.multiple_shooting import MultipleShooting
+from aga_studio.trajectory.shuttle import BTU_FT2_S, shuttle_problem, straight_line_guess
+from aga_studio.trajectory.verify import verify
+
+
+@pytest.mark.parametrize("limit, crossrange_deg, final_time_s", [
+    (None, 34.1412, 2008.6),   # Betts 6.1, no heating limit
+    (70.0, 30.6255, 2198.7),   # Betts 6.1, q <= 70 BTU/ft^2/s
+])
+def test_shuttle_reaches_bettss_optimum(limit, crossrange_deg, final_time_s):
+    problem = shuttle_problem(heating_limit_btu_ft2_s=limit)
+    transcription = MultipleShooting(problem, nodes=100, substeps=8,
+                                     control_interpolation="linear")
+    solution = transcription.solve(straight_line_guess())
+    assert solution.converged, solution.message
+    assert abs(math.degrees(solution.states[-1, 2]) - crossrange_deg) < 0.05  # issue 12: 0.05 deg
+    assert abs(solution.final_time_s / final_time_s - 1.0) < 0.01              # and 1 %
+    check = verify(problem, solution)
+    assert check.max_segment_error < 1e-6   # DOP853 rtol 1e-10 reaches every next node
+    if limit is not None:
+        # between the nodes too, on the re-integrated segments (0.5 %)
+        assert check.max_path_excess < 5e-3
+        assert np.max(check.dense_path) / BTU_FT2_S > 0.99 * limit  # the limit is active
+
+
+def test_verification_detects_a_wrong_trajectory():
+    # Verification must fail a solution whose nodes do not follow the dynamics: perturb one
+    # node of a converged solution by 1 km in altitude.
+    problem = shuttle_problem()
+    solution = MultipleShooting(problem, nodes=30, substeps=8,
+                                control_interpolation="linear").solve(straight_line_guess())
+    assert verify(problem, solution).max_segment_error < 1e-4
+    states = solution.states.copy()
+    states[10, 0] += 1000.0
+    from dataclasses import replace
+    assert verify(problem, replace(solution, states=states)).max_segment_error > 1e-4
+
+
+def test_failure_is_a_result_not_an_exception():
+    problem = shuttle_problem(heating_limit_btu_ft2_s=70.0)
+    solution = MultipleShooting(problem, nodes=20, substeps=4).solve(
+        straight_line_guess(), max_iterations=3)
+    assert not solution.converged
+    assert "Maximum_Iterations_Exceeded" in solution.message
+
+
+def test_bad_transcription_options_are_refused():
+    problem = shuttle_problem()
+    with pytest.raises(ValueError, match="nodes must be >= 2"):
+        MultipleShooting(problem, nodes=1)
+    with pytest.raises(ValueError, match="solver must be one of"):
+        MultipleShooting(problem, nodes=4).solve(straight_line_guess(), solver="snopt")
+    with pytest.raises(ValueError, match="heating limit must be > 0"):
+        shuttle_problem(heating_limit_btu_ft2_s=-1.0)
