@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -41,6 +42,7 @@ from aga_studio.contracts import (
     HeatingModel,
     Material,
 )
+from aga_studio.lifecycle import exit_with_parent
 from aga_studio.physics.aerodynamics import fit_drag_polar, max_lift_to_drag
 from aga_studio.physics.flyby import periapsis_speed_m_s
 from aga_studio.physics.gas.tables import FlowTables
@@ -252,7 +254,7 @@ class DesignEvaluator:
         context = multiprocessing.get_context("fork")
         chunk = max(1, len(designs) // (8 * workers))
         with ProcessPoolExecutor(workers, mp_context=context, initializer=_set_worker,
-                                 initargs=(self,)) as pool:
+                                 initargs=(self, os.getpid())) as pool:
             rows = []
             for row in pool.map(_evaluate_in_worker, designs, chunksize=chunk):
                 rows.append(row)
@@ -264,8 +266,9 @@ class DesignEvaluator:
 _WORKER_EVALUATOR: DesignEvaluator | None = None
 
 
-def _set_worker(evaluator: DesignEvaluator) -> None:
+def _set_worker(evaluator: DesignEvaluator, parent_pid: int) -> None:
     global _WORKER_EVALUATOR
+    exit_with_parent(parent_pid)  # a killed run must not leave workers holding its pipes
     _WORKER_EVALUATOR = evaluator
     # one BLAS thread per worker: the workers already fill the cores
     threadpoolctl.threadpool_limits(1)

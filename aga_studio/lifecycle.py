@@ -1,0 +1,53 @@
+"""Worker processes that die with their parent.
+
+A worker of a process pool inherits the caller's stdout/stderr pipes and the run's log file. If
+the parent is killed (SIGKILL, OOM killer) the pool never shuts its workers down, so they would
+hold those pipes open and `| tee`, CI runners and `subprocess` callers would hang until the
+workers finished on their own. `exit_with_parent` makes a worker end as soon as its parent is
+gone: on Linux the kernel sends it SIGKILL (prctl PR_SET_PDEATHSIG); everywhere, a daemon thread
+also polls the parent's pid as a fallback.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+import signal
+import sys
+import threading
+
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+#: seconds between two looks at the parent's pid in the fallback watchdog
+WATCHDOG_INTERVAL_S = 0.5
+
+
+def _set_parent_death_signal(signum: int) -> bool:
+    """Ask the Linux kernel to send `signum` to this process when its parent thread exits."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, signum, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent_pid: int) -> None:
+    stop = threading.Event()
+    while not stop.wait(WATCHDOG_INTERVAL_S):
+        if os.getppid() != parent_pid:  # re-parented: the parent is gone
+            os._exit(1)
+
+
+def exit_with_parent(parent_pid: int) -> None:
+    """Call first thing in a worker (a pool initializer): end this process when `parent_pid`,
+    the process that started it, dies."""
+    _set_parent_death_signal(signal.SIGKILL)
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="parent-watchdog",
+                     daemon=True).start()
+
+
+__all__ = ["exit_with_parent"]
