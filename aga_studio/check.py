@@ -1,4 +1,10 @@
-"""Reproducibility check: a finished run's tables against the references its study declares."""
+"""Reproducibility check: a finished run's tables against the references its study declares.
+
+Nothing the run wrote is trusted: the references come from the installed study definition
+(composed again from the run's overrides), and every table must have the sha256 recorded in
+provenance.json when it was written. Any mismatch, missing or unreadable table, or a run that
+failed or never finished, is a failed row with a one-line reason.
+"""
 
 from __future__ import annotations
 
@@ -10,8 +16,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from aga_studio.composition import compose_config
 from aga_studio.errors import UserInputError
-from aga_studio.store import PROVENANCE_FILE, job_dirs, read_provenance, read_table
+from aga_studio.provenance import physics_hash
+from aga_studio.rundir import is_locked
+from aga_studio.spec import validate_config
+from aga_studio.store import PROVENANCE_FILE, file_sha256, job_dirs, read_provenance, read_table
 
 
 @dataclass(frozen=True)
@@ -58,13 +68,75 @@ def _check_trend(ref: dict, rows: pd.DataFrame) -> tuple[str, str, bool, str]:
     return shown, "", passed, ref["source"] if len(values) >= 2 else "fewer than 2 rows"
 
 
+def _failed(run: str, quantity: str, note: str, value: str = "") -> CheckRow:
+    return CheckRow(run, quantity, "", value, "", "", False, note)
+
+
+def _integrity_rows(run_dir: Path, provenance: dict[str, Any]) -> tuple[list[CheckRow], set[str]]:
+    """A failed row for each table that is missing, unreadable or not as written (its sha256
+    differs from the one recorded in provenance.json when it was written); and the names of
+    the tables that check out."""
+    run = Path(run_dir).name
+    recorded = provenance.get("table_sha256")
+    if not isinstance(recorded, dict):
+        return [_failed(run, "table integrity", "no table hashes in provenance.json (written by "
+                        "an older aga-studio); the tables cannot be verified")], set()
+    rows, good = [], set()
+    for name in provenance.get("tables", []):
+        path = Path(run_dir) / f"{name}.parquet"
+        if name not in recorded:
+            rows.append(_failed(run, f"{name} table", f"{path.name}: no hash recorded"))
+        elif not path.is_file():
+            rows.append(_failed(run, f"{name} table", f"{path.name}: missing"))
+        else:
+            try:
+                digest = file_sha256(path)
+                read_table(path)
+            except (OSError, ValueError) as error:
+                rows.append(_failed(run, f"{name} table", f"{path.name}: unreadable "
+                                    f"({' '.join(str(error).split())[:80]})"))
+                continue
+            if digest != recorded[name]:
+                rows.append(_failed(run, f"{name} table", f"{path.name}: content differs from "
+                                    "what the run wrote (sha256 mismatch: edited, truncated or "
+                                    "replaced)"))
+            else:
+                good.add(name)
+    return rows, good
+
+
+def installed_references(provenance: dict[str, Any]) -> list[dict[str, Any]]:
+    """The references of the run's study as the installed study definition declares them,
+    composed again from the run's overrides (provenance only says which study and how it was
+    configured); UserInputError if that is not possible or the physics differs."""
+    overrides = provenance.get("overrides")
+    if not isinstance(overrides, list):
+        raise UserInputError("provenance.json: no overrides to compose the study from")
+    run = validate_config(compose_config(overrides))
+    if physics_hash(run.config) != provenance.get("physics_hash"):
+        raise UserInputError(f"the installed study {run.spec.study.name!r} composed with the "
+                             "run's overrides is not the configuration of this run (physics "
+                             "hash differs); the run comes from another version or was edited")
+    return [ref.model_dump() for ref in run.spec.references]
+
+
 def check_run(run_dir: Path) -> list[CheckRow]:
     provenance = read_provenance(run_dir)
-    if provenance.get("status") != "complete":
-        raise UserInputError(f"{run_dir / PROVENANCE_FILE}: run status is "
-                             f"{provenance.get('status')!r}, not 'complete'")
-    results = []
-    for ref in provenance["config"].get("references") or []:
+    run = Path(run_dir).name
+    status = provenance.get("status")
+    if status == "failed":
+        return [_failed(run, "run status", f"failed: {provenance.get('reason', '?')}",
+                        "failed")]
+    if status != "complete":
+        state = ("still running" if is_locked(run_dir) else
+                 "killed or crashed before it finished (no process holds it); rerun it")
+        return [_failed(run, "run status", f"{status}: {state}", str(status))]
+    results, verified = _integrity_rows(Path(run_dir), provenance)
+    try:
+        references = installed_references(provenance)
+    except UserInputError as error:
+        return [*results, _failed(run, "study definition", str(error))]
+    for ref in references:
         if ref.get("trend"):
             reference, tolerance = f"{ref['trend']} in {ref['along']}", "strict"
         else:
@@ -73,8 +145,9 @@ def check_run(run_dir: Path) -> list[CheckRow]:
                          else f"±{100 * ref['rel_tol']:g}%")
         path = Path(run_dir) / f"{ref['table']}.parquet"
         value, deviation, passed, note = "", "", False, ""
-        if not path.is_file():
-            note = f"missing table {path.name}"
+        if ref["table"] not in verified:
+            note = f"table {path.name} is not verified (see its row)" if path.is_file() else (
+                f"missing table {path.name}")
         else:
             frame = read_table(path)
             rows, problem = _rows(frame, ref.get("where") or {})
@@ -85,7 +158,7 @@ def check_run(run_dir: Path) -> list[CheckRow]:
             else:
                 check = _check_trend if ref.get("trend") else _check_value
                 value, deviation, passed, note = check(ref, rows)
-        results.append(CheckRow(Path(run_dir).name, ref["quantity"], reference, value,
+        results.append(CheckRow(run, ref["quantity"], reference, value,
                                 deviation, tolerance, passed, note))
     return results
 

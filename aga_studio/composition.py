@@ -11,6 +11,7 @@ import itertools
 import re
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 from hydra import compose, initialize_config_dir
@@ -140,6 +141,12 @@ def compose_job(loader: Any, job: list[str]) -> dict[str, Any]:
         raise UserInputError(_hydra_error_line(error, job)) from None
 
 
+def compose_config(overrides: list[str]) -> dict[str, Any]:
+    """The resolved configuration of one job's overrides, as `aga-studio run` would compose it."""
+    with hydra_context() as loader:
+        return compose_job(loader, list(overrides))
+
+
 def preflight(overrides: list[str], multirun: bool, validate: bool = True) -> list[ValidatedRun]:
     """Compose and validate every job of a command line; UserInputError on the first bad one."""
     jobs = expand_sweeps(parse_overrides(overrides), multirun)
@@ -161,3 +168,28 @@ def preflight(overrides: list[str], multirun: bool, validate: bool = True) -> li
                     raise UserInputError(f"{choice.kind}: {error}") from None
             validated.append(run)
     return validated
+
+
+def output_dir(overrides: list[str], multirun: bool) -> tuple[Path, bool]:
+    """The directory Hydra will write (hydra.run.dir, or hydra.sweep.dir of a multirun) and
+    whether it depends on the time (a ${now:...} in it: Hydra's own value may differ by a
+    second from this one)."""
+    job = expand_sweeps(parse_overrides(overrides), multirun)[0]
+    with hydra_context():
+        try:
+            cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
+            node = cfg.hydra.sweep if multirun else cfg.hydra.run
+            raw = OmegaConf.to_container(node, resolve=False)["dir"]
+            resolved = OmegaConf.to_container(node, resolve=True)["dir"]
+        except (HydraException, OmegaConfBaseException) as error:
+            raise UserInputError(_hydra_error_line(error, job)) from None
+    return Path(str(resolved)), "${now:" in str(raw)
+
+
+def sweep_subdir_is_job_number(overrides: list[str]) -> bool:
+    """True when a multirun's job directories are SWEEP_DIR/<job number> (the default)."""
+    job = expand_sweeps(parse_overrides(overrides), True)[0]
+    with hydra_context():
+        cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
+        raw = OmegaConf.to_container(cfg.hydra.sweep, resolve=False)["subdir"]
+    return str(raw).replace(" ", "") == "${hydra.job.num}"

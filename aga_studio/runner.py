@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import logging
 import sys
 from dataclasses import dataclass, field
@@ -16,15 +17,30 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from aga_studio import __version__
-from aga_studio.composition import PRIMARY_CONFIG, preflight, register_search_path
+from aga_studio.composition import (
+    PRIMARY_CONFIG,
+    output_dir,
+    preflight,
+    register_search_path,
+    sweep_subdir_is_job_number,
+)
 from aga_studio.contracts import AtmosphereModel, Plugin
 from aga_studio.errors import RunFailed, UserInputError
 from aga_studio.provenance import git_commit, host_info, package_versions, physics_hash
 from aga_studio.registry import core_config_dir, list_plugins, plugin_names
+from aga_studio.rundir import RunDirLock, check_writable_dir, remove_temporaries
 from aga_studio.spec import PlanetSpec, ValidatedRun, validate_config
-from aga_studio.store import PROVENANCE_FILE, read_provenance, write_json, write_table
+from aga_studio.store import (
+    PROVENANCE_FILE,
+    file_sha256,
+    read_provenance,
+    write_json,
+    write_table,
+)
 
 log = logging.getLogger("aga_studio")
+#: the run's log file when Hydra's file logging is off (Hydra's is <hydra.job.name>.log)
+RUN_LOG = "aga_studio.log"
 
 
 def _now() -> str:
@@ -50,6 +66,8 @@ class RunContext:
     validated: ValidatedRun
     provenance: dict[str, Any]
     written: list[str] = field(default_factory=list)
+    #: sha256 of each table file as written; `aga-studio check` verifies them
+    table_sha256: dict[str, str] = field(default_factory=dict)
     _models: dict[str, Plugin] = field(default_factory=dict, repr=False)
 
     @property
@@ -89,49 +107,111 @@ class RunContext:
         path = self.run_dir / f"{name}.parquet"
         write_table(path, table, {**self.provenance, "table": name, "written_at": _now()}, units)
         self.written.append(name)
+        self.table_sha256[name] = file_sha256(path)
         log.info("wrote %s (%d rows)", path, len(table))
         return path
+
+
+def _one_line(error: BaseException) -> str:
+    """The reason a run failed, in one line: the error's own message, the path for OS errors."""
+    if isinstance(error, OSError) and error.strerror:
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{where}{error.strerror} ({errno.errorcode.get(error.errno, error.errno)})"
+    text = " ".join(str(error).split())
+    if isinstance(error, (UserInputError, RunFailed)):
+        return text or type(error).__name__
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def _log_traceback(run_dir: Path, error: BaseException) -> Path:
+    """The traceback goes to the run's log file only; the console gets the one-line reason."""
+    record = logging.LogRecord(log.name, logging.ERROR, __file__, 0, "run failed", None,
+                               (type(error), error, error.__traceback__))
+    files = [h for h in logging.getLogger().handlers if isinstance(h, logging.FileHandler)]
+    for handler in files:
+        handler.handle(record)
+    if files:
+        return Path(files[0].baseFilename)
+    path = run_dir / RUN_LOG
+    try:
+        with open(path, "a") as stream:
+            stream.write(logging.Formatter().format(record) + "\n")
+    except OSError:
+        pass
+    return path
+
+
+def _start_over(run_dir: Path, old: dict[str, Any]) -> None:
+    """A failed run's tables go before a rerun starts, so that none is taken for a result."""
+    for name in old.get("tables", []):
+        (run_dir / f"{name}.parquet").unlink(missing_ok=True)
 
 
 def execute(run: ValidatedRun, run_dir: Path, overrides: list[str]) -> dict[str, Any]:
     """Run one validated job in run_dir; returns its provenance.
 
-    A run dir that already holds a complete run of the same physics is left as it is (reruns skip
-    finished work); one holding another configuration's results is refused.
+    The run holds the run directory's lock for its life. A directory that already holds a
+    complete run of the same physics is left as it is (reruns skip finished work); one holding
+    another configuration's results is refused; a failed run's is started over. Any error
+    after the directory was made marks the provenance `failed` with a one-line reason and puts
+    the traceback in the run's log file.
     """
-    run_dir.mkdir(parents=True, exist_ok=True)
-    digest = physics_hash(run.config)
-    previous = run_dir / PROVENANCE_FILE
-    if previous.is_file():
-        old = read_provenance(run_dir)
-        if old.get("physics_hash") == digest and old.get("status") == "complete":
-            log.info("%s already holds this complete run; nothing to do", run_dir)
-            return old
-        if old.get("physics_hash") != digest:
-            raise UserInputError(f"{run_dir}: holds results of another configuration (physics "
-                                 f"hash {old.get('physics_hash', '?')[:12]}); choose another "
-                                 "hydra.run.dir")
-    provenance: dict[str, Any] = {
-        "aga_studio_version": __version__,
-        "study": run.spec.study.name,
-        "config": run.config,
-        "physics_hash": digest,
-        "overrides": overrides,
-        "seed": run.spec.seed,
-        "git_commit": git_commit(),
-        "plugins": _plugin_distributions(run),
-        "host": host_info(),
-        "run_dir": str(run_dir),
-        "start_time": _now(),
-    }
-    provenance["versions"] = package_versions(
-        sorted({p["distribution"] for p in provenance["plugins"].values()}))
-    write_json(previous, {**provenance, "status": "running"})
-    context = RunContext(run_dir, run, provenance)
-    run.study.instantiate().run(context)
-    final = {**provenance, "status": "complete", "end_time": _now(), "tables": context.written}
-    write_json(previous, final)
-    return final
+    check_writable_dir(run_dir)
+    with RunDirLock(run_dir):
+        for leftover in remove_temporaries(run_dir):
+            log.info("removed %s, left by a killed run", leftover)
+        digest = physics_hash(run.config)
+        previous = run_dir / PROVENANCE_FILE
+        if previous.is_file():
+            old = read_provenance(run_dir)
+            if old.get("status") == "failed":
+                log.info("%s holds a failed run (%s); starting over", run_dir, old.get("reason"))
+                _start_over(run_dir, old)
+            elif old.get("physics_hash") != digest:
+                raise UserInputError(f"{run_dir}: holds results of another configuration "
+                                     f"(physics hash {old.get('physics_hash', '?')[:12]}); "
+                                     "choose another hydra.run.dir")
+            elif old.get("status") == "complete":
+                log.info("%s already holds this complete run; nothing to do", run_dir)
+                return old
+        provenance: dict[str, Any] = {
+            "aga_studio_version": __version__,
+            "study": run.spec.study.name,
+            "config": run.config,
+            "physics_hash": digest,
+            "overrides": overrides,
+            "seed": run.spec.seed,
+            "git_commit": git_commit(),
+            "plugins": _plugin_distributions(run),
+            "host": host_info(),
+            "run_dir": str(run_dir),
+            "start_time": _now(),
+        }
+        provenance["versions"] = package_versions(
+            sorted({p["distribution"] for p in provenance["plugins"].values()}))
+        write_json(previous, {**provenance, "status": "running"})
+        context = RunContext(run_dir, run, provenance)
+        try:
+            run.study.instantiate().run(context)
+        except BaseException as error:
+            reason = _one_line(error) if isinstance(error, Exception) else (
+                f"interrupted ({type(error).__name__})")
+            log_path = _log_traceback(run_dir, error)
+            failed = {**provenance, "status": "failed", "reason": reason, "end_time": _now(),
+                      "tables": context.written, "table_sha256": context.table_sha256,
+                      "log": str(log_path)}
+            try:
+                write_json(previous, failed)
+            except OSError:  # a full disk: the failure itself is still reported on stderr
+                pass
+            if isinstance(error, (UserInputError, RunFailed)) or not isinstance(error, Exception):
+                raise
+            raise RunFailed(f"{reason} (traceback in {log_path})"
+                            if not isinstance(error, OSError) else reason) from error
+        final = {**provenance, "status": "complete", "end_time": _now(),
+                 "tables": context.written, "table_sha256": context.table_sha256}
+        write_json(previous, final)
+        return final
 
 
 @hydra.main(version_base="1.3", config_path=str(core_config_dir()), config_name=PRIMARY_CONFIG)
@@ -151,6 +231,32 @@ def hydra_task(cfg: DictConfig) -> None:
     print(f"aga-studio: results in {run_dir}")
 
 
+def _claim_output_dir(overrides: list[str], multirun: bool,
+                      validated: list[ValidatedRun]) -> None:
+    """Before Hydra writes anything: the run (or sweep) directory must be usable and free.
+
+    A directory named without a timestamp is locked now, for this process's life, so that a
+    concurrent run into it is refused before it touches a file; a sweep whose job directories
+    hold another configuration's results is refused before Hydra writes multirun.yaml."""
+    path, time_dependent = output_dir(overrides, multirun)
+    what = "sweep directory" if multirun else "run directory"
+    check_writable_dir(path, what, create=not time_dependent)
+    if time_dependent:
+        return  # Hydra picks its own timestamp; the job locks the directory it gets
+    RunDirLock(path).acquire()
+    if multirun and sweep_subdir_is_job_number(overrides):
+        for number, run in enumerate(validated):
+            job_dir = path / str(number)
+            if not (job_dir / PROVENANCE_FILE).is_file():
+                continue
+            old = read_provenance(job_dir)
+            if old.get("status") != "failed" and old.get("physics_hash") != physics_hash(
+                    run.config):
+                raise UserInputError(f"{job_dir}: holds results of another configuration "
+                                     f"than job {number} of this sweep; choose another "
+                                     "hydra.sweep.dir")
+
+
 def run_command(argv: list[str]) -> int:
     """`aga-studio run ARGS`: pre-flight every job, then hand the command line to Hydra."""
     from hydra._internal.utils import get_args_parser
@@ -158,7 +264,10 @@ def run_command(argv: list[str]) -> int:
     args, _ = get_args_parser().parse_known_args(argv)
     informational = args.help or args.hydra_help or args.info or args.shell_completion
     if not informational:
-        preflight(list(args.overrides), multirun=args.multirun, validate=args.cfg is None)
+        validate = args.cfg is None
+        validated = preflight(list(args.overrides), multirun=args.multirun, validate=validate)
+        if validate:
+            _claim_output_dir(list(args.overrides), args.multirun, validated)
     register_search_path()
     saved = sys.argv
     sys.argv = ["aga-studio run", *argv]

@@ -8,9 +8,10 @@ killed run never leaves half a file.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -23,8 +24,6 @@ import pyarrow.parquet as pq
 from aga_studio.errors import UserInputError
 
 PROVENANCE_KEY = b"aga_studio.provenance"
-_UMASK = os.umask(0)
-os.umask(_UMASK)
 PROVENANCE_FILE = "provenance.json"
 
 # Column-name suffixes and the SI unit they state; the longest matching suffix wins.
@@ -56,11 +55,19 @@ def unit_of(column: str) -> str:
     return UNIT_SUFFIXES[max(matches, key=len)] if matches else "1"
 
 
+def temporary_name(path: Path) -> Path:
+    """A unique temporary name beside `path`: .NAME.PID.RANDOM.tmp (a killed writer's leftover is
+    removed by the next run in that directory, see aga_studio.rundir)."""
+    return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    temporary = temporary_name(path)
+    # created 0666 less the process umask, like any file the user writes; results are for sharing
+    handle = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
-        os.chmod(temporary, 0o666 & ~_UMASK)  # mkstemp creates 0600; results are for sharing
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
             stream.flush()
@@ -76,10 +83,9 @@ def atomic_path(path: Path) -> Iterator[Path]:
     """A temporary path beside `path` for a writer that takes a file name; renamed on success."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    temporary = temporary_name(path)
     try:
         yield temporary
-        os.chmod(temporary, 0o666 & ~_UMASK)
         os.replace(temporary, path)
     finally:
         temporary.unlink(missing_ok=True)
@@ -110,6 +116,14 @@ def write_table(path: Path, table: pd.DataFrame, provenance: Mapping[str, Any],
     pq.write_table(arrow, sink)
     atomic_write_bytes(path, sink.getvalue().to_pybytes())
     return path
+
+
+def file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def read_table(path: Path) -> pd.DataFrame:
