@@ -180,7 +180,7 @@ def output_dir(overrides: list[str], multirun: bool) -> tuple[Path, bool]:
             cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
             node = cfg.hydra.sweep if multirun else cfg.hydra.run
             raw = OmegaConf.to_container(node, resolve=False)["dir"]
-            resolved = OmegaConf.to_container(node, resolve=True)["dir"]
+            resolved = node.dir  # this key only: a sweep's subdir needs the job number
         except (HydraException, OmegaConfBaseException) as error:
             raise UserInputError(_hydra_error_line(error, job)) from None
     return Path(str(resolved)), "${now:" in str(raw)

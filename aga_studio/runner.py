@@ -243,7 +243,6 @@ def _claim_output_dir(overrides: list[str], multirun: bool,
     check_writable_dir(path, what, create=not time_dependent)
     if time_dependent:
         return  # Hydra picks its own timestamp; the job locks the directory it gets
-    RunDirLock(path).acquire()
     if multirun and sweep_subdir_is_job_number(overrides):
         for number, run in enumerate(validated):
             job_dir = path / str(number)
@@ -255,6 +254,7 @@ def _claim_output_dir(overrides: list[str], multirun: bool,
                 raise UserInputError(f"{job_dir}: holds results of another configuration "
                                      f"than job {number} of this sweep; choose another "
                                      "hydra.sweep.dir")
+    RunDirLock(path).acquire()
 
 
 def run_command(argv: list[str]) -> int:

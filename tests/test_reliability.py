@@ -86,3 +86,178 @@ def test_workers_exit_when_the_parent_is_killed(workdir, cache):
     assert waited < 20
     leftover = [pid for pid in workers if _alive(pid)]
     assert not leftover, f"workers {leftover} outlived their parent"
+
+
+# ------------------------------------------------------------- disk full, failed runs (10.5)
+def _file_size_limit(limit_bytes: int):
+    def apply() -> None:  # in the child: writes past the limit fail with EFBIG (Python ignores
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit_bytes, limit_bytes))  # SIGXFSZ)
+    return apply
+
+
+def test_a_full_disk_is_one_line_and_the_run_says_failed_then_reruns_cleanly(workdir):
+    # 8 kB: Hydra's files and provenance.json (~3 kB) fit, the 12 kB flyby table does not
+    full = subprocess.run([sys.executable, "-m", "aga_studio", "run", *GRAVITY_ASSIST,
+                           "hydra.run.dir=run"], cwd=workdir, env=_env(), capture_output=True,
+                          text=True, timeout=120, preexec_fn=_file_size_limit(8192))
+    assert full.returncode == 1, full.stderr
+    error_lines = [line for line in full.stderr.splitlines() if "aga-studio" in line]
+    assert len(error_lines) == 1 and "Traceback" not in full.stderr, full.stderr
+    assert "File too large" in error_lines[0] and "flyby.parquet" in error_lines[0]
+    provenance = json.loads((workdir / "run" / "provenance.json").read_text())
+    assert provenance["status"] == "failed"
+    assert "File too large" in provenance["reason"]
+    assert "Traceback" in Path(provenance["log"]).read_text()  # the traceback is in the log
+    assert not list((workdir / "run").glob("*.tmp")) and not list((workdir / "run").glob(".*tmp"))
+
+    check = run_cli("check", "run", cwd=workdir)
+    assert check.returncode == 1
+    assert "failed: " in check.stdout and "File too large" in check.stdout
+
+    again = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
+    assert again.returncode == 0, again.stderr
+    assert json.loads((workdir / "run" / "provenance.json").read_text())["status"] == "complete"
+    assert run_cli("check", "run", cwd=workdir).returncode == 0
+
+
+# ---------------------------------------------------------------------- 11.4 run-dir lock
+def test_a_second_run_into_a_locked_directory_is_refused_naming_the_holder(workdir, cache):
+    first = _popen("run", *REDUCED_PARETO, "study.iterations=200", f"run.cache_dir={cache}",
+                   "hydra.run.dir=shared", cwd=workdir, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    try:
+        lock = workdir / "shared" / ".aga_studio.lock"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (lock.is_file() and lock.stat().st_size):
+            time.sleep(0.05)
+        second = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=shared", cwd=workdir)
+        assert first.poll() is None, "the first run ended before the second started"
+    finally:
+        first.kill()
+        first.wait()
+    assert second.returncode == 2
+    assert len(second.stderr.strip().splitlines()) == 1, second.stderr
+    assert "another run is using this directory" in second.stderr
+    assert f"pid {first.pid}" in second.stderr
+    assert not (workdir / "shared" / "flyby.parquet").exists()
+
+
+def test_the_lock_of_a_killed_holder_is_not_stale(workdir):
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\n"
+                               "from aga_studio.rundir import RunDirLock\n"
+                               "RunDirLock(sys.argv[1]).acquire(); print('held', flush=True)\n"
+                               "time.sleep(120)", str(workdir / "run")],
+                              stdout=subprocess.PIPE, text=True, env=_env())
+    assert holder.stdout.readline().strip() == "held"
+    refused = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
+    assert refused.returncode == 2 and f"pid {holder.pid}" in refused.stderr
+    holder.send_signal(signal.SIGKILL)
+    holder.wait()
+    after = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
+    assert after.returncode == 0, after.stderr
+
+
+# ----------------------------------------------------------------------- 11.3 check
+@pytest.fixture(scope="module")
+def ga_runs(tmp_path_factory) -> Path:
+    """Two gravity-assist runs of different configurations."""
+    root = tmp_path_factory.mktemp("ga")
+    for name, extra in (("a", []), ("b", ["study.v_inf_minus_m_s=9000"])):
+        result = run_cli("run", *GRAVITY_ASSIST, *extra, f"hydra.run.dir={name}", cwd=root)
+        assert result.returncode == 0, result.stderr
+    return root
+
+
+def _copy_run(source: Path, target: Path) -> Path:
+    target.mkdir()
+    for path in source.iterdir():
+        if path.is_file():
+            (target / path.name).write_bytes(path.read_bytes())
+    return target
+
+
+def _check(run: Path) -> subprocess.CompletedProcess:
+    result = run_cli("check", str(run), cwd=run.parent)
+    assert "Traceback" not in result.stderr, result.stderr
+    return result
+
+
+def test_check_passes_an_untouched_run(ga_runs, tmp_path):
+    result = _check(_copy_run(ga_runs / "a", tmp_path / "copy"))
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "4 passed, 0 failed" in result.stdout
+
+
+@pytest.mark.parametrize("tamper", ["edit", "truncate", "delete", "foreign", "garbage"])
+def test_check_fails_a_tampered_table(ga_runs, tmp_path, tamper):
+    run = _copy_run(ga_runs / "a", tmp_path / "run")
+    table = run / "flyby.parquet"
+    if tamper == "edit":  # a valid Parquet file with the run's provenance, one value changed
+        from aga_studio.store import table_provenance, write_table
+        frame = pd.read_parquet(table)
+        frame["v_s_plus_m_s"] += 1.0  # still inside Table 3's +-10 m/s
+        write_table(table, frame, table_provenance(table))
+    elif tamper == "truncate":
+        table.write_bytes(table.read_bytes()[:500])
+    elif tamper == "delete":
+        table.unlink()
+    elif tamper == "foreign":
+        table.write_bytes((ga_runs / "b" / "flyby.parquet").read_bytes())
+    else:
+        table.write_bytes(b"not parquet")
+    result = _check(run)
+    assert result.returncode == 1, result.stdout
+    assert "flyby.parquet" in result.stdout and "FAIL" in result.stdout
+
+
+def test_check_takes_references_from_the_installed_study_not_from_provenance(ga_runs, tmp_path):
+    run = _copy_run(ga_runs / "a", tmp_path / "run")
+    from aga_studio.store import file_sha256, table_provenance, write_table
+    frame = pd.read_parquet(run / "flyby.parquet")
+    frame["v_s_plus_m_s"] = 25454.0 + 50.0  # far outside Table 3's +-10 m/s
+    write_table(run / "flyby.parquet", frame, table_provenance(run / "flyby.parquet"))
+    provenance = json.loads((run / "provenance.json").read_text())
+    provenance["table_sha256"]["flyby"] = file_sha256(run / "flyby.parquet")  # a forger's hash
+    for ref in provenance["config"]["references"]:
+        ref["abs_tol"] = 1e9  # loosened tolerances in the run's own provenance
+    (run / "provenance.json").write_text(json.dumps(provenance))
+    result = _check(run)
+    assert result.returncode == 1, result.stdout
+    assert "±10 " in result.stdout and "3 passed, 1 failed" in result.stdout
+
+
+def test_check_says_a_killed_run_never_finished(ga_runs, tmp_path):
+    run = _copy_run(ga_runs / "a", tmp_path / "run")
+    provenance = json.loads((run / "provenance.json").read_text())
+    (run / "provenance.json").write_text(json.dumps({**provenance, "status": "running"}))
+    result = _check(run)
+    assert result.returncode == 1 and "killed or crashed" in result.stdout
+
+
+# -------------------------------------------------------------------- 11.10 leftovers
+def test_resume_removes_the_temporaries_a_killed_run_left(workdir):
+    run = workdir / "run"
+    assert run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir).returncode == 0
+    provenance = json.loads((run / "provenance.json").read_text())
+    (run / "provenance.json").write_text(json.dumps({**provenance, "status": "running"}))
+    leftovers = [run / ".flyby.parquet.12345.abcd.tmp",
+                 run / "optimizer_state" / "checkpoint.npz.x1y2.tmp"]
+    for path in leftovers:
+        path.parent.mkdir(exist_ok=True)
+        path.write_bytes(b"half a file")
+    again = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
+    assert again.returncode == 0, again.stderr
+    assert not any(path.exists() for path in leftovers)
+
+
+def test_a_refused_sweep_writes_nothing(workdir):
+    first = run_cli("run", "-m", *GRAVITY_ASSIST, "study.v_inf_minus_m_s=9000,9500",
+                    "hydra.sweep.dir=sweep", cwd=workdir)
+    assert first.returncode == 0, first.stderr
+    before = {p: p.read_bytes() for p in (workdir / "sweep").rglob("*") if p.is_file()}
+    refused = run_cli("run", "-m", *GRAVITY_ASSIST, "study.v_inf_minus_m_s=8000,8500",
+                      "hydra.sweep.dir=sweep", cwd=workdir)
+    assert refused.returncode == 2
+    assert "holds results of another configuration" in refused.stderr
+    after = {p: p.read_bytes() for p in (workdir / "sweep").rglob("*") if p.is_file()}
+    assert after == before  # multirun.yaml included
