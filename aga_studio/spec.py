@@ -6,9 +6,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
-from aga_studio.contracts import Plugin, PluginParams
+from aga_studio.contracts import Plugin, PluginParams, reject_bools_for_numbers
 from aga_studio.errors import UserInputError
 from aga_studio.registry import format_validation_error, plugin_class, plugin_names, validate_params
 
@@ -16,14 +24,60 @@ from aga_studio.registry import format_validation_error, plugin_class, plugin_na
 MODEL_GROUPS = ("atmosphere", "geometry", "gas", "aerodynamics", "heating", "dynamics", "optimizer")
 
 
+SPEED_OF_LIGHT_M_S = 299_792_458.0
+#: bounds on a planet beyond which a value is a typo, not a body: the Sun's radius is 7e8 m,
+#: its gravitational parameter 1.3e20 m^3/s^2
+MAX_PLANET_RADIUS_M = 1e9
+MAX_MU_M3_S2 = 1e21
+
+
+def _numbers(node: Any, path: str) -> Any:
+    """(key path, last key, number) of every number in a configuration, lists included."""
+    if isinstance(node, Mapping):
+        for key, value in node.items():
+            yield from _numbers(value, f"{path}.{key}" if path else str(key))
+    elif isinstance(node, (list, tuple)):
+        for index, value in enumerate(node):
+            yield from _numbers(value, f"{path}.{index}")
+    elif isinstance(node, (int, float)) and not isinstance(node, bool):
+        yield path, node
+
+
+def _last_name(path: str) -> str:
+    """The last non-index key of a path: study.bounds.altitude_m.1 -> altitude_m."""
+    return next(part for part in reversed(path.split(".")) if not part.isdigit())
+
+
+def refuse_absurd_magnitudes(config: Mapping[str, Any], planet_radius_m: float) -> None:
+    """Values no physics can mean, by the unit their key states: a speed (``*_m_s``) at or
+    above the speed of light, an altitude (``*altitude_m``, ``*altitudes_m``) below the
+    planet's centre."""
+    for path, value in _numbers(config, ""):
+        name = _last_name(path)
+        if name.endswith("_m_s") and abs(value) >= SPEED_OF_LIGHT_M_S:
+            raise UserInputError(f"{path}: found {value:g} m/s; allowed: below the speed of "
+                                 f"light ({SPEED_OF_LIGHT_M_S:.0f} m/s)")
+        if name.endswith(("altitude_m", "altitudes_m")) and value <= -planet_radius_m:
+            raise UserInputError(f"{path}: found {value:g} m; allowed: above -{planet_radius_m:g}"
+                                 " m (the planet's centre)")
+
+
 class StrictModel(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    """Unknown keys are errors, floats are finite, bools are no numbers (as in PluginParams)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bools_for_numbers(cls, value: Any, info: ValidationInfo) -> Any:
+        return reject_bools_for_numbers(cls, value, info)
 
 
 class PlanetSpec(StrictModel):
     name: str
-    mu_m3_s2: float = Field(gt=0, description="gravitational parameter")
-    radius_m: float = Field(gt=0, description="reference radius for altitudes")
+    mu_m3_s2: float = Field(gt=0, le=MAX_MU_M3_S2, description="gravitational parameter")
+    radius_m: float = Field(gt=0, le=MAX_PLANET_RADIUS_M,
+                            description="reference radius for altitudes")
     atmosphere_interface_altitude_m: float = Field(gt=0, description="top of the atmosphere")
     heliocentric_speed_m_s: float = Field(gt=0, description="default V_p for flyby studies")
 
@@ -155,6 +209,7 @@ def validate_config(config: Mapping[str, Any]) -> ValidatedRun:
         spec = RootSpec.model_validate(config)
     except ValidationError as error:
         raise UserInputError(format_validation_error(error, "", RootSpec)) from None
+    refuse_absurd_magnitudes(config, spec.planet.radius_m)
     study_cls = plugin_class("study", spec.study.runner, key="study.runner")
     study_params = {k: v for k, v in config["study"].items() if k not in ("name", "runner")}
     study = ModelChoice("study", spec.study.runner, study_cls,

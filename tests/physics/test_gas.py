@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -361,8 +363,9 @@ def test_cache_key_depends_on_model_and_condition(pg_gas):
     assert key != tb.cache_key(CEAEquilibriumGas(ions=False), cond)
 
 
-@pytest.mark.parametrize("damage", ["garbage", "truncated", "foreign", "nan"])
-def test_corrupt_or_foreign_cache_file_is_rebuilt(tmp_path, pg_gas, damage):
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "foreign", "nan", "tampered",
+                                    "nan_rehashed"])
+def test_corrupt_or_foreign_cache_file_is_rebuilt(tmp_path, pg_gas, damage, caplog):
     cond = FlightCondition(V, RHO1, T1)
     tb.clear_memory_cache()
     good = load_or_build(pg_gas, cond, tmp_path)
@@ -375,18 +378,59 @@ def test_corrupt_or_foreign_cache_file_is_rebuilt(tmp_path, pg_gas, damage):
     elif damage == "foreign":  # a valid file of another condition under this name
         other = build_tables(pg_gas, V, RHO1, 250.0)
         tb._write_cache(path, other)
-    else:  # well-formed, right key, but non-finite values
+    elif damage == "nan":  # well-formed, right key, but non-finite values
         arrays = good.to_arrays()
         arrays["windward"] = arrays["windward"].copy()
         arrays["windward"][1, 7] = np.nan
         with open(path, "wb") as fh:
             np.savez(fh, **arrays)
-    assert tb._read_cache(path, good.key) is None
+    elif damage == "tampered":  # other numbers in a valid zip (its CRCs are right), old hash
+        arrays = good.to_arrays()
+        arrays["windward"] = arrays["windward"] * 1.01
+        with open(path, "wb") as fh:
+            np.savez(fh, **arrays)
+    else:  # a NaN scalar with the content hash recomputed to match
+        arrays = good.to_arrays()
+        arrays["st_t"] = np.array(np.nan)
+        arrays["content_sha256"] = np.array(tb.content_hash(arrays))
+        with open(path, "wb") as fh:
+            np.savez(fh, **arrays)
+    with caplog.at_level("WARNING"):
+        assert tb._read_cache(path, good.key) is None
+    assert "discarded and rebuilt" in caplog.text
     tb.clear_memory_cache()
     rebuilt = load_or_build(pg_gas, cond, tmp_path)
     assert np.array_equal(rebuilt.windward, good.windward)
     assert tb._read_cache(path, good.key) is not None  # the file was rewritten
     assert sorted(os.listdir(tmp_path)) == [path.name]
+    tb.clear_memory_cache()
+
+
+def test_an_unwritable_cache_computes_without_saving_and_warns_once(tmp_path, pg_gas, caplog):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a directory")
+    tb.clear_memory_cache()
+    tb._UNWRITABLE_WARNED.clear()
+    with caplog.at_level("WARNING"):
+        for t in (200.0, 210.0):
+            tables = load_or_build(pg_gas, FlightCondition(V, RHO1, t), blocker / "cache")
+            assert np.all(np.isfinite(tables.windward))
+    assert caplog.text.count("cannot be written") == 1
+    tb.clear_memory_cache()
+
+
+def test_a_dead_writers_temporary_is_removed_by_the_next_write(tmp_path, pg_gas):
+    import socket
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)
+    pid = int(dead.stdout)
+    leftover = tmp_path / f".flow_tables_x.{socket.gethostname()}.{pid}.tmp"
+    leftover.write_bytes(b"half")
+    mine = tmp_path / f".flow_tables_y.{socket.gethostname()}.{os.getpid()}.tmp"
+    mine.write_bytes(b"being written")
+    tb.clear_memory_cache()
+    load_or_build(pg_gas, FlightCondition(V, RHO1, T1), tmp_path)
+    assert not leftover.exists() and mine.exists()
     tb.clear_memory_cache()
 
 

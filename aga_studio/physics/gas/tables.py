@@ -14,18 +14,22 @@ A table set is built once per (gas model, flight condition):
 - the normal-shock and stagnation values.
 
 Disk cache: one numpy .npz per table set (never pickled), named by and carrying a sha256 key of
-the format version, the gas model's parameters, the flight condition and the grid sizes. A file
-that cannot be read, holds another key, or fails the shape and finiteness checks is rebuilt.
-Writes go to a temporary name in the same directory, then os.replace.
+the format version, the gas model's parameters, the flight condition and the grid sizes, and a
+sha256 of its own arrays. A file that cannot be read, holds another key, does not match its
+content hash, or fails the shape and finiteness checks is discarded with a warning and rebuilt.
+Writes go to a temporary name in the same directory (.flow_tables_KEY.HOST.PID.tmp), then
+os.replace; a temporary whose writer is dead is removed by the next write. A cache directory that
+cannot be written means "compute without saving", with one warning per directory.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import math
 import os
-import tempfile
+import socket
 import zipfile
 from collections import OrderedDict
 from dataclasses import asdict, dataclass, field, fields
@@ -47,6 +51,9 @@ N_WINDWARD = 4097  # C_p interpolation error < 1e-5 relative over 0.05 deg .. de
 N_LEEWARD = 2049
 WINDWARD_FIELDS = ("beta", "cp", "t_e", "p_e", "rho_e", "mu_e", "u_e")
 LEEWARD_FIELDS = ("cp", "t_e", "p_e", "rho_e", "mu_e", "u_e", "inv_mach_e")
+
+log = logging.getLogger(__name__)
+_UNWRITABLE_WARNED: set[str] = set()  # cache directories already reported as unwritable
 
 MEMORY_CACHE_SIZE = 64  # table sets kept in memory (about 0.7 MB each), least recent dropped
 _MEMORY: OrderedDict[str, FlowTables] = OrderedDict()
@@ -221,6 +228,7 @@ class FlowTables:
                             ("st_", self.stagnation)):
             for name, value in asdict(obj).items():
                 out[prefix + name] = np.array(float(value))
+        out["content_sha256"] = np.array(content_hash(out))
         return out
 
     @classmethod
@@ -230,6 +238,12 @@ class FlowTables:
             raise ValueError("cache format version differs")
         if str(arrays["key"]) != expected_key:
             raise ValueError("cache key differs (foreign file)")
+        if "content_sha256" not in arrays or str(arrays["content_sha256"]) != content_hash(
+                arrays):
+            raise ValueError("content hash differs (the arrays were changed after writing)")
+        scalar_names = [n for n, a in arrays.items() if np.asarray(a).dtype.kind == "f"]
+        if not all(np.all(np.isfinite(arrays[n])) for n in scalar_names):
+            raise ValueError("non-finite values")
 
         def scalars(prefix, kind):
             return kind(**{f.name: float(arrays[prefix + f.name]) for f in fields(kind)})
@@ -259,6 +273,16 @@ class FlowTables:
         if not (0.0 < tables.theta_max < 0.5 * math.pi and tables.expansion_max > 0.0):
             raise ValueError("angles out of range")
         return tables
+
+
+def content_hash(arrays) -> str:
+    """sha256 over every array but the hash itself: name, dtype, shape and bytes."""
+    digest = hashlib.sha256()
+    for name in sorted(n for n in arrays if n != "content_sha256"):
+        array = np.ascontiguousarray(arrays[name])
+        digest.update(f"{name}|{array.dtype.str}|{array.shape}|".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
 
 
 # --------------------------------------------------------------------------- building
@@ -346,29 +370,65 @@ def cache_path(cache_dir, key: str) -> Path:
 
 
 def _read_cache(path: Path, key: str) -> FlowTables | None:
-    """Tables from a cache file, or None if missing, unreadable, foreign or inconsistent."""
+    """Tables from a cache file, or None if it is missing; a file that is unreadable, foreign
+    or inconsistent is discarded with a warning (and rebuilt by the caller)."""
     if not path.is_file():
         return None
     try:
         with np.load(path, allow_pickle=False) as data:
             arrays = {name: data[name] for name in data.files}  # reads (and CRC-checks) all
         return FlowTables.from_arrays(arrays, key)
-    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as error:
+        reason = " ".join(str(error).split())[:120] or type(error).__name__
+        log.warning("gas-table cache entry %s is invalid (%s); discarded and rebuilt", path,
+                    reason)
         return None
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _remove_dead_temporaries(directory: Path) -> None:
+    """Remove .flow_tables_*.HOST.PID.tmp files of this host whose writer is no longer alive."""
+    host = socket.gethostname()
+    for tmp in directory.glob(".flow_tables_*.tmp"):
+        stem, pid, _ = tmp.name.rsplit(".", 2)  # .flow_tables_KEY.HOST, PID, tmp
+        if stem.endswith(f".{host}") and pid.isdigit() and not _pid_alive(int(pid)):
+            tmp.unlink(missing_ok=True)
 
 
 def _write_cache(path: Path, tables: FlowTables) -> None:
     """Atomic write: temporary file in the same directory, then os.replace."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".flow_tables_", suffix=".tmp")
+    _remove_dead_temporaries(path.parent)
+    tmp = path.parent / f".{path.stem}.{socket.gethostname()}.{os.getpid()}.tmp"
     try:
-        with os.fdopen(fd, "wb") as fh:
+        with open(tmp, "wb") as fh:
             np.savez(fh, **tables.to_arrays())
         os.replace(tmp, path)
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        tmp.unlink(missing_ok=True)
         raise
+
+
+def _save(path: Path, tables: FlowTables) -> None:
+    """Write a cache entry; a cache that cannot be written is warned about once per directory
+    and the run goes on with the tables it computed."""
+    try:
+        _write_cache(path, tables)
+    except OSError as error:
+        directory = str(path.parent)
+        if directory not in _UNWRITABLE_WARNED:
+            _UNWRITABLE_WARNED.add(directory)
+            log.warning("gas-table cache %s cannot be written (%s); computing without saving",
+                        directory, error.strerror or error)
 
 
 def load_or_build(
@@ -392,7 +452,7 @@ def load_or_build(
         tables = build_tables(gas_model, condition.velocity, condition.density,
                               condition.temperature, n_windward, n_leeward, key=key)
         if path is not None:
-            _write_cache(path, tables)
+            _save(path, tables)
     _MEMORY[key] = tables
     while len(_MEMORY) > MEMORY_CACHE_SIZE:
         _MEMORY.popitem(last=False)
