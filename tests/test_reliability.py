@@ -261,3 +261,96 @@ def test_a_refused_sweep_writes_nothing(workdir):
     assert "holds results of another configuration" in refused.stderr
     after = {p: p.read_bytes() for p in (workdir / "sweep").rglob("*") if p.is_file()}
     assert after == before  # multirun.yaml included
+
+
+# ------------------------------------------------------------------ 11.5 values at validation
+@pytest.mark.parametrize("study, override, key", [
+    (GRAVITY_ASSIST, "study.v_inf_minus_m_s=inf", "study.v_inf_minus_m_s"),
+    (GRAVITY_ASSIST, "planet.mu_m3_s2=inf", "planet.mu_m3_s2"),
+    (GRAVITY_ASSIST, "planet.radius_m=inf", "planet.radius_m"),
+    (GRAVITY_ASSIST, "planet.radius_m=2e9", "planet.radius_m"),
+    (GRAVITY_ASSIST, "study.v_inf_minus_m_s=nan", "study.v_inf_minus_m_s"),
+    (GRAVITY_ASSIST, "study.v_inf_minus_m_s=true", "study.v_inf_minus_m_s"),
+    (GRAVITY_ASSIST, "study.v_inf_minus_m_s=4e8", "study.v_inf_minus_m_s"),
+    (GRAVITY_ASSIST, "study.periapsis_altitude_m=-4e6", "study.periapsis_altitude_m"),
+    (GRAVITY_ASSIST, "seed=true", "seed"),
+    (["+study=aero_polar"], "study.v_inf_m_s=inf", "study.v_inf_m_s"),
+    (["+study=gas_tables"], "study.speed_m_s=1e9", "study.speed_m_s"),
+    (["+study=mars_pareto"], "study.bounds.width_m=[4,inf]", "study.bounds.width_m"),
+    (["+study=mars_pareto"], "study.hypervolume_reference.q_stag_w_cm2=nan",
+     "study.hypervolume_reference.q_stag_w_cm2"),
+])
+def test_non_finite_bool_and_absurd_values_are_refused_at_validation(workdir, study, override,
+                                                                      key):
+    result = run_cli("run", *study, override, "hydra.run.dir=run", cwd=workdir)
+    assert result.returncode == 2, result.stdout + result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0], result.stderr
+    assert not (workdir / "run").exists()
+
+
+# --------------------------------------------------------------- 11.6 environment faults
+def test_a_run_dir_that_is_a_file_or_under_a_file_is_one_line(workdir):
+    (workdir / "taken").write_text("a file")
+    for run_dir in ("taken", "taken/below"):
+        result = run_cli("run", *GRAVITY_ASSIST, f"hydra.run.dir={run_dir}", cwd=workdir)
+        assert result.returncode == 2, result.stderr
+        assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+        assert "taken" in result.stderr and "is a file" in result.stderr
+    assert (workdir / "taken").read_text() == "a file"
+
+
+@pytest.fixture
+def read_only_dir(tmp_path):
+    """A directory nobody can write to: chmod for a normal user; a read-only tmpfs for root
+    (who ignores permissions)."""
+    path = tmp_path / "read_only"
+    path.mkdir()
+    if os.geteuid() != 0:
+        path.chmod(0o555)
+        yield path
+        path.chmod(0o755)
+        return
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=1m", "tmpfs", str(path)],
+                             capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip("root without mount: cannot make a read-only directory")
+    yield path
+    subprocess.run(["umount", str(path)], check=False)
+
+
+def test_a_read_only_run_dir_is_one_line(workdir, read_only_dir):
+    result = run_cli("run", *GRAVITY_ASSIST, f"hydra.run.dir={read_only_dir / 'run'}",
+                     cwd=workdir)
+    assert result.returncode == 2, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert str(read_only_dir) in result.stderr and "not writable" in result.stderr
+
+
+@pytest.mark.parametrize("kind", ["file", "read_only"])
+def test_an_unusable_cache_dir_computes_without_saving_with_one_warning(workdir, kind,
+                                                                        read_only_dir):
+    if kind == "file":
+        cache_dir = workdir / "cache_file"
+        cache_dir.write_text("a file")
+    else:
+        cache_dir = read_only_dir / "cache"
+    result = run_cli("run", "+study=gas_tables", "study.speed_m_s=5000",
+                     f"run.cache_dir={cache_dir}",
+                     "run.progress=false", "hydra.run.dir=run", cwd=workdir)
+    assert result.returncode == 0, result.stderr
+    output = result.stdout + result.stderr  # Hydra's console log handler writes to stdout
+    warnings = [line for line in output.splitlines() if "WARNING" in line]
+    assert len(warnings) == 1 and "computing without saving" in warnings[0], output
+    assert "Traceback" not in result.stderr
+
+
+def test_cea_non_convergence_is_one_line_and_marks_the_run_failed(workdir):
+    result = run_cli("run", "+study=gas_tables", "study.speed_m_s=1e6", "run.progress=false",
+                     "hydra.run.dir=run", cwd=workdir)
+    assert result.returncode == 1, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.startswith("aga-studio")]
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert "did not converge" in lines[0] and "u1 = 1e+06 m/s" in lines[0]
+    provenance = json.loads((workdir / "run" / "provenance.json").read_text())
+    assert provenance["status"] == "failed" and "did not converge" in provenance["reason"]

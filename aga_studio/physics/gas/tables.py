@@ -427,8 +427,11 @@ def _save(path: Path, tables: FlowTables) -> None:
         directory = str(path.parent)
         if directory not in _UNWRITABLE_WARNED:
             _UNWRITABLE_WARNED.add(directory)
+            blocker = next((p for p in (path.parent, *path.parent.parents)
+                            if p.exists() and not p.is_dir()), None)
+            cause = f"{blocker} is a file" if blocker else (error.strerror or str(error))
             log.warning("gas-table cache %s cannot be written (%s); computing without saving",
-                        directory, error.strerror or error)
+                        directory, cause)
 
 
 def load_or_build(
