@@ -131,7 +131,7 @@ def check_run(run_dir: Path) -> list[CheckRow]:
         state = ("still running" if is_locked(run_dir) else
                  "killed or crashed before it finished (no process holds it); rerun it")
         return [_failed(run, "run status", f"{status}: {state}", str(status))]
-    results, verified = _integrity_rows(Path(run_dir), provenance)
+    results, _ = _integrity_rows(Path(run_dir), provenance)
     try:
         references = installed_references(provenance)
     except UserInputError as error:
@@ -145,11 +145,17 @@ def check_run(run_dir: Path) -> list[CheckRow]:
                          else f"±{100 * ref['rel_tol']:g}%")
         path = Path(run_dir) / f"{ref['table']}.parquet"
         value, deviation, passed, note = "", "", False, ""
-        if ref["table"] not in verified:
-            note = f"table {path.name} is not verified (see its row)" if path.is_file() else (
-                f"missing table {path.name}")
-        else:
-            frame = read_table(path)
+        if not path.is_file():
+            note = f"missing table {path.name}"
+        elif ref["table"] not in provenance.get("tables", []):
+            note = f"table {path.name} was not written by this run"
+        else:  # a table that failed verification is still shown (its row says why)
+            try:
+                frame = read_table(path)
+            except (OSError, ValueError):
+                results.append(CheckRow(run, ref["quantity"], reference, "", "", tolerance,
+                                        False, f"{path.name} is unreadable"))
+                continue
             rows, problem = _rows(frame, ref.get("where") or {})
             if rows is None:
                 note = problem

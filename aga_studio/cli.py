@@ -20,7 +20,8 @@ commands:
                           --cfg job, hydra/launcher=joblib|submitit_local|submitit_slurm)
   plugins [--kind KIND]   list installed plugins (kind, name, distribution, version, error)
   check RUN_DIR           compare a run's tables with its study's references (exit 1 on a fail)
-  results DIR TABLE       gather one table of every job of a multirun [--out FILE.parquet]
+  results DIR TABLE       gather one table of every complete job of a multirun
+                          [--out FILE.parquet] [--include-incomplete]
 """
 
 
@@ -74,17 +75,24 @@ def _check(argv: list[str]) -> int:
 
 
 def _results(argv: list[str]) -> int:
-    from aga_studio.store import gather
+    from aga_studio.store import gather, write_table
 
     parser = argparse.ArgumentParser(prog="aga-studio results")
     parser.add_argument("sweep_dir", type=Path)
     parser.add_argument("table", help="table name, e.g. flyby")
     parser.add_argument("--out", type=Path, help="write the gathered table as Parquet")
+    parser.add_argument("--include-incomplete", action="store_true",
+                        help="also gather jobs whose run failed or did not finish")
     args = parser.parse_args(argv)
-    frame = gather(args.sweep_dir, args.table)
+    frame = gather(args.sweep_dir, args.table, include_incomplete=args.include_incomplete)
+    jobs, left_out = frame.attrs["jobs"], frame.attrs["left_out"]
+    print(f"gathered jobs: {', '.join(jobs)}", file=sys.stderr)
+    for job, why in left_out.items():
+        print(f"left out job {job}: {why}", file=sys.stderr)
     if args.out:
-        frame.to_parquet(args.out, index=False)
-        print(f"wrote {args.out} ({len(frame)} rows)")
+        write_table(args.out, frame, {"gathered_from": str(args.sweep_dir), "table": args.table,
+                                      "jobs": jobs, "left_out": left_out})
+        print(f"wrote {args.out} ({len(frame)} rows of jobs {', '.join(jobs)})")
     else:
         with __import__("pandas").option_context("display.width", 200,
                                                  "display.max_columns", 50):

@@ -169,18 +169,35 @@ def job_dirs(sweep_dir: Path) -> list[Path]:
     return sorted(found, key=job_number)
 
 
-def gather(sweep_dir: Path, table: str) -> pd.DataFrame:
-    """One table of every job of a multirun, with `job` and `overrides` columns in front."""
-    frames = []
+def gather(sweep_dir: Path, table: str, include_incomplete: bool = False) -> pd.DataFrame:
+    """One table of every complete job of a multirun, with `job`, `status` and `overrides`
+    columns in front.
+
+    Jobs whose provenance is not `complete` (failed, still running, killed) are left out unless
+    include_incomplete; ``frame.attrs["jobs"]`` lists the jobs the table holds and
+    ``frame.attrs["left_out"]`` the others with their status (and reason)."""
+    frames, jobs, left_out = [], [], {}
     for run_dir in job_dirs(sweep_dir):
+        provenance = read_provenance(run_dir)
+        status = str(provenance.get("status"))
         path = run_dir / f"{table}.parquet"
+        if status != "complete" and not include_incomplete:
+            reason = provenance.get("reason")
+            left_out[run_dir.name] = f"{status}: {reason}" if reason else status
+            continue
         if not path.is_file():
+            left_out[run_dir.name] = f"{status}, no {path.name}"
             continue
         frame = read_table(path)
-        overrides = read_provenance(run_dir).get("overrides", [])
-        frame.insert(0, "overrides", " ".join(overrides))
+        frame.insert(0, "overrides", " ".join(provenance.get("overrides", [])))
+        frame.insert(0, "status", status)
         frame.insert(0, "job", run_dir.name)
         frames.append(frame)
+        jobs.append(run_dir.name)
     if not frames:
-        raise UserInputError(f"{sweep_dir}: no job directory holds {table}.parquet")
-    return pd.concat(frames, ignore_index=True)
+        detail = "; ".join(f"job {job} {why}" for job, why in left_out.items())
+        raise UserInputError(f"{sweep_dir}: no complete job holds {table}.parquet"
+                             + (f" ({detail})" if detail else ""))
+    gathered = pd.concat(frames, ignore_index=True)
+    gathered.attrs.update(jobs=jobs, left_out=left_out)
+    return gathered

@@ -52,7 +52,9 @@ def test_check_fails_on_a_perturbed_result(ga_run, tmp_path):
     write_table(perturbed / "flyby.parquet", table, provenance)
     result = run_cli("check", str(perturbed), cwd=tmp_path)
     assert result.returncode == 1
-    assert "FAIL" in result.stdout and "3 passed, 1 failed" in result.stdout
+    # the value is outside its tolerance, and the table is not the one the run wrote
+    assert "FAIL" in result.stdout and "3 passed, 2 failed" in result.stdout
+    assert "sha256 mismatch" in result.stdout
 
 
 def test_provenance_is_in_json_and_in_parquet_metadata(ga_run):

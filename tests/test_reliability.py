@@ -354,3 +354,23 @@ def test_cea_non_convergence_is_one_line_and_marks_the_run_failed(workdir):
     assert "did not converge" in lines[0] and "u1 = 1e+06 m/s" in lines[0]
     provenance = json.loads((workdir / "run" / "provenance.json").read_text())
     assert provenance["status"] == "failed" and "did not converge" in provenance["reason"]
+
+
+# ------------------------------------------------------------- 11.9 results of a sweep
+def test_results_leaves_out_failed_jobs_and_says_which_jobs_it_holds(workdir):
+    sweep = run_cli("run", "-m", "+study=gas_tables", "study.speed_m_s=5000,1e6",
+                    "run.progress=false", "hydra.sweep.dir=sweep", cwd=workdir)
+    assert sweep.returncode == 1  # job 1: CEA does not converge at 1000 km/s
+    gathered = run_cli("results", "sweep", "normal_shock", "--out", "all.parquet", cwd=workdir)
+    assert gathered.returncode == 0, gathered.stderr
+    assert "gathered jobs: 0" in gathered.stderr
+    assert "left out job 1: failed: " in gathered.stderr and "converge" in gathered.stderr
+    table = pd.read_parquet(workdir / "all.parquet")
+    assert set(table.job) == {"0"} and set(table.status) == {"complete"}
+    from aga_studio.store import table_provenance
+    assert table_provenance(workdir / "all.parquet")["jobs"] == ["0"]
+
+    with_incomplete = run_cli("results", "sweep", "normal_shock", "--include-incomplete",
+                              cwd=workdir)
+    assert with_incomplete.returncode == 0  # job 1 failed before writing any table
+    assert "left out job 1: failed, no normal_shock.parquet" in with_incomplete.stderr
