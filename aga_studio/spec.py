@@ -186,6 +186,18 @@ def _refuse_targets(node: Any, path: str) -> None:
             _refuse_targets(value, f"{path}[{index}]")
 
 
+def _refuse_missing(node: Any, path: str) -> None:
+    """`???` is OmegaConf's mandatory value that nobody set: say which key needs one."""
+    if isinstance(node, Mapping):
+        for key, value in node.items():
+            _refuse_missing(value, f"{path}.{key}" if path else str(key))
+    elif isinstance(node, list):
+        for index, value in enumerate(node):
+            _refuse_missing(value, f"{path}[{index}]")
+    elif node == "???":
+        raise UserInputError(f"{path}: required value is not set; add {path}=VALUE")
+
+
 def _model_choice(kind: str, block: Mapping[str, Any]) -> ModelChoice:
     if not isinstance(block, Mapping) or "plugin" not in block:
         allowed = ", ".join(plugin_names(kind)) or "none installed"
@@ -203,6 +215,7 @@ def validate_config(config: Mapping[str, Any]) -> ValidatedRun:
     config = dict(config)
     config.pop("hydra", None)
     _refuse_targets(config, "")
+    _refuse_missing(config, "")
     if config.get("study") is None:
         raise UserInputError("study: no study selected; add +study=NAME")
     try:

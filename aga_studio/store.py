@@ -97,6 +97,22 @@ def atomic_path(path: Path) -> Iterator[Path]:
         temporary.unlink(missing_ok=True)
 
 
+def read_user_text(path: Path, what: str = "file") -> str:
+    """A text file the user named, as UTF-8; UserInputError naming the file (and the line of
+    the first byte that is not UTF-8) when it is missing, unreadable or not text."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserInputError(f"{path}: {what} not found") from None
+    except UnicodeDecodeError as error:
+        line = error.object[:error.start].count(b"\n") + 1
+        raise UserInputError(f"{path}:{line}: {what} is not UTF-8 text (byte "
+                             f"0x{error.object[error.start]:02x}); save it as UTF-8") from None
+    except OSError as error:
+        raise UserInputError(f"{path}: cannot read {what} ({error.strerror})") from None
+
+
 def write_json(path: Path, data: Mapping[str, Any]) -> None:
     atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
                        .encode())

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import REPO, run_cli
+from conftest import run_cli
 
 REDUCED_PARETO = ["+study=mars_pareto", "study.table_altitude_step_m=1000",
                   "study.alpha_deg=[0,3,6,10,16,30]", "run.progress=false",
@@ -374,3 +374,129 @@ def test_results_leaves_out_failed_jobs_and_says_which_jobs_it_holds(workdir):
                               cwd=workdir)
     assert with_incomplete.returncode == 0  # job 1 failed before writing any table
     assert "left out job 1: failed, no normal_shock.parquet" in with_incomplete.stderr
+
+
+# ------------------------------------------------------------------------ 11.8 mesh files
+@pytest.fixture(scope="module")
+def shape_files(tmp_path_factory) -> Path:
+    """A waverider's shape.stl (binary), shape_ascii.stl and shape.wgs from the CLI."""
+    work = tmp_path_factory.mktemp("shape")
+    result = run_cli("run", "+study=waverider_shape", "study.mesh_formats=[lawgs,stl,stl_ascii]",
+                     "hydra.run.dir=run", cwd=work)
+    assert result.returncode == 0, result.stderr
+    return work / "run"
+
+
+def _ascii_facets(text: str) -> tuple[list[str], list[list[str]]]:
+    """An ASCII STL as (header and footer lines, each facet's 7 lines)."""
+    lines = text.splitlines()
+    body = lines[1:-1]
+    return [lines[0], lines[-1]], [body[i:i + 7] for i in range(0, len(body), 7)]
+
+
+def _mesh_run(workdir: Path, path: Path) -> subprocess.CompletedProcess:
+    return run_cli("run", "+study=waverider_shape", "geometry=mesh_file",
+                   f"geometry.path={path}", "hydra.run.dir=run", cwd=workdir)
+
+
+@pytest.mark.parametrize("defect, message", [
+    ("removed", "not closed"),
+    ("flipped", "ordered against its neighbour"),
+    ("degenerate", "degenerate facet"),
+    ("nan", "non-finite"),
+])
+def test_broken_ascii_stl_bodies_are_refused_naming_the_line(shape_files, workdir, defect,
+                                                             message):
+    (head, tail), facets = _ascii_facets((shape_files / "shape_ascii.stl").read_text())
+    k = 100  # the facet that is broken; its 'facet normal' is on line 2 + 7 k
+    facet = list(facets[k])
+    if defect == "removed":
+        del facets[k]
+    elif defect == "flipped":
+        facet[3], facet[4] = facet[4], facet[3]
+        facets[k] = facet
+    elif defect == "degenerate":  # third vertex on the line through the first two (not welded)
+        a = np.array(facet[2].split()[1:], float)
+        b = np.array(facet[3].split()[1:], float)
+        facet[4] = "   vertex {:.12e} {:.12e} {:.12e}".format(*(a + 0.5 * (b - a)))
+        facets[k] = facet
+    else:
+        facet[2] = "   vertex nan 0 0"
+        facets[k] = facet
+    path = workdir / "broken.stl"
+    path.write_text("\n".join([head, *[line for f in facets for line in f], tail]) + "\n")
+    result = _mesh_run(workdir, path)
+    assert result.returncode == 2, result.stdout + result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], result.stderr
+    assert str(path) in lines[0] and ", line " in lines[0]
+    if defect != "removed":  # the line named is the broken facet's (or its vertex's)
+        number = int(lines[0].split(", line ")[1].split(":")[0])
+        assert 2 + 7 * k <= number <= 2 + 7 * k + 6
+    assert not (workdir / "run").exists()
+
+
+def test_a_binary_stl_with_facets_removed_is_refused_naming_the_record(shape_files, workdir):
+    raw = (shape_files / "shape.stl").read_bytes()
+    count = int(np.frombuffer(raw, "<u4", 1, 80)[0])
+    records = raw[84:]
+    kept = records[:50 * 10] + records[50 * 12:]  # records 11 and 12 removed
+    path = workdir / "holed.stl"
+    path.write_bytes(raw[:80] + np.uint32(count - 2).tobytes() + kept)
+    result = _mesh_run(workdir, path)
+    assert result.returncode == 2
+    assert "record " in result.stderr and "not closed" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_an_open_lawgs_body_is_refused_naming_the_object(shape_files, workdir):
+    lines = (shape_files / "shape.wgs").read_text().splitlines()
+    # the first object's ISYML 1 -> 0: its mirror image is gone, the body is open at y = 0
+    header = lines[2].split()
+    header[3] = "0"
+    lines[2] = " " + " ".join(header)
+    path = workdir / "open.wgs"
+    path.write_text("\n".join(lines) + "\n")
+    result = _mesh_run(workdir, path)
+    assert result.returncode == 2, result.stderr
+    assert "not closed" in result.stderr and "at object" in result.stderr
+
+
+def test_mesh_file_without_a_path_says_so(workdir):
+    result = run_cli("run", "+study=waverider_shape", "geometry=mesh_file", cwd=workdir)
+    assert result.returncode == 2
+    assert result.stderr.strip() == ("aga-studio: error: geometry.path: required value is not "
+                                     "set; add geometry.path=VALUE")
+
+
+def test_a_designs_csv_that_is_not_utf8_names_file_and_line(workdir):
+    path = workdir / "designs.csv"
+    path.write_bytes(b"length_m,width_m\n17,5\n17,\xff\n")
+    result = run_cli("run", "+study=mars_design", f"study.designs_csv={path}", cwd=workdir)
+    assert result.returncode == 2
+    assert f"{path}:3: designs file is not UTF-8" in result.stderr
+
+
+# ---------------------------------------------------------------------------- 11.12 STL interop
+@pytest.mark.parametrize("name", ["shape.stl", "shape_ascii.stl"])
+def test_numpy_stl_and_trimesh_read_the_whole_body(shape_files, name):
+    import trimesh
+    from stl import mesh as numpy_stl
+
+    from aga_studio.physics.mesh_io import import_stl
+    ours = import_stl(shape_files / name)
+    theirs = numpy_stl.Mesh.from_file(str(shape_files / name))
+    assert len(theirs.vectors) == ours.n_panels  # every facet, not the first solid's
+    volume, _, _ = theirs.get_mass_properties()
+    # float32 coordinates (binary) against ours: 1e-5 relative
+    assert volume == pytest.approx(ours.volume_m3, rel=1e-5)
+    body = trimesh.load(shape_files / name, process=True)
+    assert len(body.faces) == ours.n_panels
+    assert body.is_watertight and body.is_winding_consistent
+    assert body.volume == pytest.approx(ours.volume_m3, rel=1e-5)
+
+
+def test_binary_stl_keeps_the_regions(shape_files):
+    from aga_studio.physics.mesh_io import import_lawgs, import_stl
+    assert (import_stl(shape_files / "shape.stl").region_counts()
+            == import_lawgs(shape_files / "shape.wgs").region_counts())

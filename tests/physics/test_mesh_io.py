@@ -40,15 +40,15 @@ def test_lawgs_round_trip_with_symmetry_and_named_regions(shape, tmp_path):
     assert back.region_counts() == shape.mesh.region_counts()  # regions from object names
 
 
-def test_lawgs_without_symmetry_flag_is_an_open_half(shape, tmp_path):
+def test_lawgs_without_symmetry_flag_is_an_open_half_and_refused(shape, tmp_path):
     path = tmp_path / "half.wgs"
     half = [LawgsObject(o.name, o.points, isyml=0) for o in shape.lawgs_objects()]
     mesh_io.write_lawgs(path, half)
-    back = mesh_io.import_lawgs(path)
-    assert back.watertight_report().boundary_edges > 0  # the cut at y = 0 stays open
-    # half the wetted area; 1e-5 because each half splits its non-planar quads along the mirror
-    # image of the other half's diagonals
-    assert back.wetted_area_m2 == pytest.approx(0.5 * shape.mesh.wetted_area_m2, rel=1e-5)
+    # the cut at y = 0 stays open: no volume, a wrong reference area, so not a body
+    msg = _error(path, mesh_io.import_lawgs)
+    assert "not closed" in msg and "watertight" in msg and "at object" in msg
+    objects = mesh_io.lawgs_to_mesh([LawgsObject(o.name, o.points, isyml=1) for o in half])
+    assert objects.watertight_report().boundary_edges == 0  # with its mirror image it closes
 
 
 def test_lawgs_transformation_and_global_symmetry(shape, tmp_path):
@@ -99,20 +99,24 @@ def test_stl_round_trip(shape, tmp_path, binary):
     mesh_io.write_stl(path, shape.mesh, binary=binary)
     if binary:
         assert path.stat().st_size == 84 + 50 * shape.mesh.n_panels  # binary STL layout
-    else:
-        assert path.read_text().startswith("solid ")
+    else:  # one solid: readers that stop after the first solid still get the whole body
+        text = path.read_text()
+        assert text.startswith("solid ") and text.count("endsolid") == 1
     back = mesh_io.import_mesh(path)
     # float32 coordinates in binary STL: 1e-6 relative; ASCII written with 13 digits: 1e-9
     _same_body(shape.mesh, back, rel=1e-6 if binary else 1e-9)
     assert back.n_vertices == shape.mesh.n_vertices
-    assert back.region_counts() == shape.mesh.region_counts()
+    if binary:  # regions in the attribute words; ASCII carries none (VTK and LaWGS keep them)
+        assert back.region_counts() == shape.mesh.region_counts()
+    else:
+        assert back.region_counts()["base"] == shape.mesh.region_counts()["base"]
 
 
 def test_stl_inward_file_is_flipped_and_untagged_gets_rule_regions(shape, tmp_path):
     inward = PanelMesh(shape.mesh.vertices, shape.mesh.faces[:, ::-1], shape.mesh.region)
     assert inward.volume_m3 < 0.0
     path = tmp_path / "inward.stl"
-    mesh_io.write_stl(path, inward)
+    mesh_io.write_stl(path, inward, binary=False)
     text = path.read_text()
     for name in REGIONS:  # strip the region names: the reader must fall back on the normal rule
         text = text.replace(f"solid {name}", "solid body")
@@ -231,7 +235,7 @@ def test_lawgs_bad_header(lawgs_lines, tmp_path):
 
 def test_stl_ascii_malformed(shape, tmp_path):
     good = tmp_path / "good.stl"
-    mesh_io.write_stl(good, shape.mesh)
+    mesh_io.write_stl(good, shape.mesh, binary=False)
     lines = good.read_text().splitlines()
     # truncated inside a facet
     trunc = tmp_path / "trunc.stl"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 from typing import Annotated
 
@@ -20,6 +21,7 @@ from aga_studio.builtin.evaluation import (
 from aga_studio.builtin.figures import save_figure
 from aga_studio.contracts import PluginParams, Study, StudyContext
 from aga_studio.errors import UserInputError
+from aga_studio.store import read_user_text
 
 
 class DesignParams(PluginParams):
@@ -60,7 +62,7 @@ def read_designs_csv(path: Path) -> list[dict[str, float]]:
     if not path.is_file():
         raise UserInputError(f"{path}: designs file not found")
     designs = []
-    with path.open(newline="") as handle:
+    with io.StringIO(read_user_text(path, "designs file"), newline="") as handle:
         reader = csv.DictReader(line for line in handle if not line.startswith("#"))
         missing = [c for c in DESIGN_VARIABLES if c not in (reader.fieldnames or [])]
         if missing:

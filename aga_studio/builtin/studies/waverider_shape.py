@@ -16,8 +16,10 @@ from aga_studio.store import atomic_path
 class WaveriderShapeParams(PluginParams):
     vehicle_density_kg_m3: float = Field(80.0, gt=0, description="mass = volume x density "
                                          "(paper section IV)")
-    mesh_formats: list[Literal["lawgs", "stl", "stl_binary", "vtk"]] = Field(
-        default_factory=lambda: ["lawgs", "stl", "vtk"], description="mesh files to write")
+    mesh_formats: list[Literal["lawgs", "stl", "stl_ascii", "vtk"]] = Field(
+        default_factory=lambda: ["lawgs", "stl", "vtk"],
+        description="mesh files: shape.wgs, shape.stl (binary, regions in its attribute words),"
+        " shape_ascii.stl (one solid, no regions), shape.vtk")
 
 
 class WaveriderShapeStudy(Study):
@@ -53,9 +55,9 @@ class WaveriderShapeStudy(Study):
     def _write_meshes(self, context: StudyContext, shape) -> None:
         writers = {
             "lawgs": ("shape.wgs", lambda path: write_lawgs(path, shape.lawgs_objects())),
-            "stl": ("shape.stl", lambda path: write_stl(path, shape.mesh)),
-            "stl_binary": ("shape_binary.stl",
-                           lambda path: write_stl(path, shape.mesh, binary=True)),
+            "stl": ("shape.stl", lambda path: write_stl(path, shape.mesh, binary=True)),
+            "stl_ascii": ("shape_ascii.stl",
+                          lambda path: write_stl(path, shape.mesh, binary=False)),
             "vtk": ("shape.vtk", lambda path: write_vtk(path, shape.mesh)),
         }
         for kind in self.params.mesh_formats:

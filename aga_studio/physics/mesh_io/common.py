@@ -24,7 +24,7 @@ class MeshFileError(ValueError):
     def __init__(self, path: PathLike, line: int, found: str, expected: str, unit: str = "line"):
         self.path = str(path)
         self.line = int(line)
-        self.found = _one_line(found)
+        self.found = _one_line(found, 240)
         self.expected = _one_line(expected)
         super().__init__(
             f"{self.path}, {unit} {self.line}: found {self.found}; expected {self.expected}"
@@ -63,13 +63,68 @@ def weld(points: np.ndarray, rel_tol: float = 1e-9) -> tuple[np.ndarray, np.ndar
     return points[first], inverse.reshape(-1)
 
 
+class SurfaceError(ValueError):
+    """A body that is not a closed, consistently oriented surface of finite, non-degenerate
+    facets. ``facet`` is the index of the offending triangle as the reader passed it in (before
+    welding), so that the reader can name its line or record."""
+
+    def __init__(self, facet: int, found: str, expected: str):
+        self.facet, self.found, self.expected = int(facet), found, expected
+        super().__init__(f"facet {self.facet + 1}: found {found}; expected {expected}")
+
+
+#: a facet whose area is below this fraction of the squared bounding-box diagonal is degenerate
+DEGENERATE_AREA_FRACTION = 1e-12
+
+
+def check_closed_surface(vertices: np.ndarray, faces: np.ndarray,
+                         original: np.ndarray) -> None:
+    """SurfaceError for the first defect: a non-finite vertex, a degenerate facet, an edge not
+    shared by exactly two facets (not watertight), or two neighbours ordered against each other
+    (not consistently oriented). trimesh gives the verdict on the last two; the facet is found
+    here. ``original[k]`` is the reader's index of face k."""
+    import trimesh  # the well-kept implementation; imported only when a file is read
+
+    finite = np.isfinite(vertices).all(axis=1)
+    if not finite.all():
+        k = int(np.flatnonzero(~finite[faces].all(axis=1))[0])
+        raise SurfaceError(original[k], "a non-finite vertex coordinate", "finite x y z")
+    diag = float(np.linalg.norm(np.ptp(vertices, axis=0))) if len(vertices) else 0.0
+    _, _, areas = triangle_geometry(vertices, faces)
+    degenerate = np.flatnonzero(areas <= DEGENERATE_AREA_FRACTION * diag**2)
+    if degenerate.size:
+        k = int(degenerate[0])
+        raise SurfaceError(original[k], f"a degenerate facet (area {areas[k]:.3g} m^2: its "
+                           "vertices are collinear)", "facets of non-zero area")
+    body = trimesh.Trimesh(vertices=vertices, faces=faces, process=False, validate=False)
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    if not body.is_watertight:
+        _, inverse, counts = np.unique(np.sort(edges, axis=1), axis=0, return_inverse=True,
+                                       return_counts=True)
+        edge = int(np.flatnonzero(counts[inverse.reshape(-1)] != 2)[0])
+        a, b = edges[edge]
+        shared = int(counts[inverse.reshape(-1)[edge]])
+        raise SurfaceError(original[edge // 3], f"an edge (vertices {a}-{b}) used by {shared} "
+                           "facet(s): the surface is not closed (missing or extra facets)",
+                           "a watertight surface: every edge shared by exactly two facets")
+    if not body.is_winding_consistent:
+        _, inverse, counts = np.unique(edges, axis=0, return_inverse=True, return_counts=True)
+        clashing = np.flatnonzero(counts[inverse.reshape(-1)] > 1) // 3
+        # a facet ordered against all its neighbours clashes on each of its edges
+        k = int(np.argmax(np.bincount(clashing)))
+        raise SurfaceError(original[k], "a facet ordered against its neighbours",
+                           "consistently oriented facets (each shared edge run once each way)")
+
+
 def _assemble(
     points: np.ndarray,
     tris: np.ndarray,
     tri_region: np.ndarray,
     rel_tol: float,
 ) -> PanelMesh:
-    """Weld, drop triangles collapsed by welding, orient outward, fill missing regions by rule.
+    """Weld, drop triangles collapsed by welding (e.g. at a LaWGS grid's pole), check that the
+    result is a closed surface (SurfaceError otherwise), orient outward, fill missing regions
+    by rule.
 
     ``tri_region`` is -1 where no region is known; those panels get :func:`regions_from_normals`.
     """
@@ -79,6 +134,7 @@ def _assemble(
         (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
     )
     faces, tri_region = faces[keep], tri_region[keep]
+    check_closed_surface(vertices, faces, np.flatnonzero(keep))
     normals, centroids, areas = triangle_geometry(vertices, faces)
     if float(np.dot(np.einsum("ij,ij->i", centroids, normals), areas)) < 0.0:
         faces = faces[:, ::-1].copy()  # inward-ordered file: flip the whole body
@@ -88,5 +144,3 @@ def _assemble(
     if np.any(unknown):
         region[unknown] = regions_from_normals(normals, centroids)[unknown]
     return PanelMesh(vertices, faces, region)
-
-

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mesh import REGIONS, PanelMesh
-from .common import MeshFileError, PathLike, _assemble, _one_line, _read_text
+from .common import MeshFileError, PathLike, SurfaceError, _assemble, _one_line, _read_text
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,6 +240,7 @@ def lawgs_to_mesh(
     """
     lookup = {k.strip().lower(): v for k, v in (region_map or {}).items()}
     all_pts, all_tris, all_reg = [], [], []
+    owners: list[tuple[str, int, int]] = []  # (object, first triangle, panels per row)
     offset = 0
     for obj in objects:
         key = obj.name.strip().lower()
@@ -255,15 +256,24 @@ def lawgs_to_mesh(
             tris = np.concatenate(
                 [np.stack([a, b, c], -1).reshape(-1, 3), np.stack([a, c, d], -1).reshape(-1, 3)]
             )
+            owners.append((obj.name, sum(len(t) for t in all_tris), npnt - 1))
             all_pts.append(grid.reshape(-1, 3))
             all_tris.append(tris)
             all_reg.append(np.full(tris.shape[0], code, dtype=np.int64))
             offset += nline * npnt
     if not all_tris:
         raise ValueError("LaWGS objects contain no panels (every object needs NLINE, NPNT >= 2)")
-    return _assemble(
-        np.concatenate(all_pts), np.concatenate(all_tris), np.concatenate(all_reg), rel_tol
-    )
+    try:
+        return _assemble(
+            np.concatenate(all_pts), np.concatenate(all_tris), np.concatenate(all_reg), rel_tol
+        )
+    except SurfaceError as exc:  # name the object and panel of the offending triangle
+        name, first, per_row = next(o for o in reversed(owners) if o[1] <= exc.facet)
+        local = exc.facet - first
+        n_quads = len(all_tris[owners.index((name, first, per_row))]) // 2
+        row, column = divmod(local % n_quads, per_row)
+        raise SurfaceError(exc.facet, f"{exc.found} at object {name!r}, panel (contour {row + 1}, "
+                           f"point {column + 1})", exc.expected) from None
 
 
 def import_lawgs(
@@ -273,6 +283,8 @@ def import_lawgs(
     _, objects = read_lawgs(path)
     try:
         return lawgs_to_mesh(objects, region_map, rel_tol)
+    except SurfaceError as exc:
+        raise MeshFileError(path, exc.facet + 1, exc.found, exc.expected, unit="triangle") from None
     except ValueError as exc:
         if isinstance(exc, MeshFileError):
             raise

@@ -8,14 +8,18 @@ from pathlib import Path
 import numpy as np
 
 from ..mesh import REGIONS, PanelMesh
-from .common import MeshFileError, PathLike, _assemble
+from .common import MeshFileError, PathLike, SurfaceError, _assemble
 
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])
 
 
-def write_stl(path: PathLike, mesh: PanelMesh, binary: bool = False, name: str = "aga") -> None:
-    """Write STL. ASCII: one ``solid <region>`` per region present. Binary: the attribute word of
-    each triangle holds its region code + 1 (0 means untagged)."""
+def write_stl(path: PathLike, mesh: PanelMesh, binary: bool = True, name: str = "aga") -> None:
+    """Write STL that common readers (numpy-stl, trimesh, meshio, ParaView) take whole.
+
+    Binary (the default): the attribute word of each triangle holds its region code + 1 (0
+    means untagged), which readers that do not know it ignore. ASCII: one ``solid <name>``
+    holding every facet; it carries no regions (the LaWGS and VTK outputs keep them), since
+    most readers stop after a file's first solid."""
     v = mesh.vertices
     if binary:
         rec = np.zeros(mesh.n_panels, dtype=_STL_RECORD)
@@ -28,22 +32,17 @@ def write_stl(path: PathLike, mesh: PanelMesh, binary: bool = False, name: str =
             fh.write(np.uint32(mesh.n_panels).tobytes())
             fh.write(rec.tobytes())
         return
-    out = []
-    for code, region in enumerate(REGIONS):
-        sel = np.flatnonzero(mesh.region == code)
-        if sel.size == 0:
-            continue
-        out.append(f"solid {region}")
-        tri = v[mesh.faces[sel]]
-        nrm = mesh.normals[sel]
-        for k in range(sel.size):  # text output: one formatted block per facet
-            out.append(" facet normal {: .9e} {: .9e} {: .9e}".format(*nrm[k]))
-            out.append("  outer loop")
-            for p in tri[k]:
-                out.append("   vertex {: .12e} {: .12e} {: .12e}".format(*p))
-            out.append("  endloop")
-            out.append(" endfacet")
-        out.append(f"endsolid {region}")
+    solid = "".join(ch if ch.isalnum() or ch in "_-" else "_" for ch in name) or "aga"
+    out = [f"solid {solid}"]
+    tri = v[mesh.faces]
+    for k in range(mesh.n_panels):  # text output: one formatted block per facet
+        out.append(" facet normal {: .9e} {: .9e} {: .9e}".format(*mesh.normals[k]))
+        out.append("  outer loop")
+        for p in tri[k]:
+            out.append("   vertex {: .12e} {: .12e} {: .12e}".format(*p))
+        out.append("  endloop")
+        out.append(" endfacet")
+    out.append(f"endsolid {solid}")
     Path(path).write_text("\n".join(out) + "\n", encoding="utf-8")
 
 
@@ -116,13 +115,17 @@ def _import_stl_binary(path: PathLike, raw: bytes, rel_tol: float) -> PanelMesh:
     if np.any(region < 0):
         region[:] = -1  # attributes are not region tags (e.g. colours): use the rule everywhere
     tris = np.arange(3 * count).reshape(count, 3)
-    return _assemble(pts, tris, region, rel_tol)
+    try:
+        return _assemble(pts, tris, region, rel_tol)
+    except SurfaceError as exc:
+        raise MeshFileError(path, exc.facet + 1, exc.found, exc.expected, unit="record") from None
 
 
 def _import_stl_ascii(path: PathLike, raw: bytes, rel_tol: float) -> PanelMesh:
     lines = raw.decode("utf-8", errors="replace").splitlines()
     pts: list[list[float]] = []
     regions: list[int] = []
+    facet_lines: list[int] = []  # line of each facet's 'facet normal' statement
     code = -1
     state = "solid"  # what the parser expects next: solid, facet, loop, vertex, endloop, endfacet
     n_vertex = 0
@@ -141,6 +144,7 @@ def _import_stl_ascii(path: PathLike, raw: bytes, rel_tol: float) -> PanelMesh:
             if word == "endsolid":
                 state = "solid"
             elif word == "facet":
+                facet_lines.append(number)
                 state = "loop"
             else:
                 raise MeshFileError(
@@ -197,6 +201,10 @@ def _import_stl_ascii(path: PathLike, raw: bytes, rel_tol: float) -> PanelMesh:
         raise MeshFileError(path, len(lines) + 1, "no facets", "at least one facet")
     points = np.asarray(pts, dtype=np.float64)
     tris = np.arange(points.shape[0]).reshape(-1, 3)
-    return _assemble(points, tris, np.asarray(regions, dtype=np.int64), rel_tol)
+    try:
+        return _assemble(points, tris, np.asarray(regions, dtype=np.int64), rel_tol)
+    except SurfaceError as exc:
+        raise MeshFileError(path, facet_lines[exc.facet], f"{exc.found} (facet {exc.facet + 1})",
+                            exc.expected) from None
 
 
