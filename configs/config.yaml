@@ -22,3 +22,6 @@ hydra:
   job:
     name: aga_studio
     chdir: false
+  job_logging:         # third-party loggers: optuna logs every told trial at INFO
+    loggers:
+      optuna: {level: WARNING}

@@ -500,3 +500,20 @@ def test_binary_stl_keeps_the_regions(shape_files):
     from aga_studio.physics.mesh_io import import_lawgs, import_stl
     assert (import_stl(shape_files / "shape.stl").region_counts()
             == import_lawgs(shape_files / "shape.wgs").region_counts())
+
+
+# ------------------------------------------------------------- 10.9 no hidden global state
+def test_results_honour_the_callers_umask_and_import_leaves_it_alone(workdir):
+    def restrictive() -> None:
+        os.umask(0o027)
+    result = subprocess.run([sys.executable, "-m", "aga_studio", "run", *GRAVITY_ASSIST,
+                             "hydra.run.dir=run"], cwd=workdir, env=_env(), capture_output=True,
+                            text=True, timeout=120, preexec_fn=restrictive)
+    assert result.returncode == 0, result.stderr
+    for name in ("flyby.parquet", "provenance.json"):
+        assert (workdir / "run" / name).stat().st_mode & 0o777 == 0o640
+    probe = subprocess.run([sys.executable, "-c", "import os; os.umask(0o027)\n"
+                            "import aga_studio.runner, aga_studio.store, aga_studio.check\n"
+                            "print(oct(os.umask(0)))"], capture_output=True, text=True,
+                           env=_env(), check=True)
+    assert probe.stdout.strip() == "0o27"

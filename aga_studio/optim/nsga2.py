@@ -97,7 +97,6 @@ class NSGA2:
         n_objectives: int,
         config: NSGA2Config | None = None,
         storage: str | os.PathLike[str] | None = None,
-        quiet: bool = True,
         sync_every: int = 1,
     ) -> None:
         """``storage``: path of an sqlite file, created or reopened (then the run resumes from
@@ -110,9 +109,6 @@ class NSGA2:
         self.config = config or NSGA2Config()
         self.storage_path = None if storage is None else str(Path(storage).resolve())
         self.sync_every = int(sync_every)
-        if quiet:
-            # optuna logs every told trial at INFO; that drowns a progress bar.
-            optuna.logging.set_verbosity(optuna.logging.WARNING)
         self.names = [f"x{j}" for j in range(len(self.lower))]
         self.distributions = {
             name: FloatDistribution(float(lo), float(hi))
@@ -371,13 +367,13 @@ class NSGA2:
     @classmethod
     def from_state(
         cls, state: dict[str, Any], storage: str | os.PathLike[str] | None = None,
-        quiet: bool = True, sync_every: int = 1,
+        sync_every: int = 1,
     ) -> NSGA2:
         """A new optimizer continuing from ``state`` (storage: the sqlite file to keep in sync,
         by default the one the state was made with)."""
         storage = state["storage"] if storage is None else storage
         opt = cls(state["lower"], state["upper"], int(state["n_objectives"]),
-                  NSGA2Config(**state["config"]), storage=storage, quiet=quiet,
+                  NSGA2Config(**state["config"]), storage=storage,
                   sync_every=sync_every)
         opt.load_state(state)
         return opt

@@ -46,7 +46,7 @@ from .perfect_gas import (
     newtonian_fill,
 )
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: entries carry content_sha256 of their arrays
 N_WINDWARD = 4097  # C_p interpolation error < 1e-5 relative over 0.05 deg .. detachment
 N_LEEWARD = 2049
 WINDWARD_FIELDS = ("beta", "cp", "t_e", "p_e", "rho_e", "mu_e", "u_e")
@@ -238,8 +238,9 @@ class FlowTables:
             raise ValueError("cache format version differs")
         if str(arrays["key"]) != expected_key:
             raise ValueError("cache key differs (foreign file)")
-        if "content_sha256" not in arrays or str(arrays["content_sha256"]) != content_hash(
-                arrays):
+        if "content_sha256" not in arrays:
+            raise ValueError("no content hash")
+        if str(arrays["content_sha256"]) != content_hash(arrays):
             raise ValueError("content hash differs (the arrays were changed after writing)")
         scalar_names = [n for n, a in arrays.items() if np.asarray(a).dtype.kind == "f"]
         if not all(np.all(np.isfinite(arrays[n])) for n in scalar_names):
