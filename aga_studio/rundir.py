@@ -116,9 +116,11 @@ def _describe_holder(fd: int) -> str:
 
 def is_locked(run_dir: Path) -> bool:
     """True while some live process holds the run directory's lock."""
+    if Path(run_dir).absolute() in RunDirLock._held:
+        return True
     path = Path(run_dir) / LOCK_FILE
-    if not path.is_file() or Path(run_dir).absolute() in RunDirLock._held:
-        return Path(run_dir).absolute() in RunDirLock._held
+    if not path.is_file():
+        return False
     fd = os.open(path, os.O_RDONLY)
     try:
         fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
