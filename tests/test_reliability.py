@@ -517,3 +517,29 @@ def test_results_honour_the_callers_umask_and_import_leaves_it_alone(workdir):
                             "print(oct(os.umask(0)))"], capture_output=True, text=True,
                            env=_env(), check=True)
     assert probe.stdout.strip() == "0o27"
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 256 kB tmpfs (needs root and mount; skipped otherwise)."""
+    path = tmp_path / "small_disk"
+    path.mkdir()
+    if os.geteuid() != 0 or subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(path)],
+            capture_output=True).returncode != 0:
+        pytest.skip("needs root and mount for a small tmpfs")
+    yield path
+    subprocess.run(["umount", str(path)], check=False)
+
+
+def test_a_full_tmpfs_is_one_line_and_the_run_says_failed(workdir, small_disk):
+    # the waverider's mesh files (about 3 MB) do not fit in 256 kB
+    result = run_cli("run", "+study=waverider_shape", f"hydra.run.dir={small_disk / 'run'}",
+                     cwd=workdir)
+    assert result.returncode == 1, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.startswith("aga-studio")]
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert "No space left on device" in lines[0] and str(small_disk) in lines[0]
+    provenance = json.loads((small_disk / "run" / "provenance.json").read_text())
+    assert provenance["status"] == "failed" and "No space left" in provenance["reason"]
+    assert not [p for p in (small_disk / "run").iterdir() if p.name.endswith(".tmp")]
