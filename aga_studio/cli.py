@@ -1,11 +1,14 @@
 """`aga-studio` command line: parses the subcommand and dispatches; no logic of its own.
 
 Exit status: 0 success, 1 a failed check or a failed run, 2 bad input or usage.
+`run` replaces the calling process by the Hydra application (os.execv), so call it as a command,
+not as `main(["run", ...])` from a Python program that should go on (use aga_studio.api there).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -100,10 +103,18 @@ def _results(argv: list[str]) -> int:
     return 0
 
 
-def _run(argv: list[str]) -> int:
-    from aga_studio.runner import run_command
+#: the program `aga-studio run` becomes: Hydra reads its command line from sys.argv only, so a
+#: run gets a process of its own whose argv is the run's (no sys.argv swapping in this one)
+RUN_PROGRAM = ("import sys; sys.argv[0] = 'aga-studio run'; "
+               "from aga_studio.runner import main; sys.exit(main())")
 
-    return run_command(argv)
+
+def _run(argv: list[str]) -> int:
+    """Replaces this process (same pid, pipes and signals) by the Hydra application."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execv(sys.executable, [sys.executable, "-c", RUN_PROGRAM, *argv])
+    return 1  # not reached
 
 
 COMMANDS = {"run": _run, "plugins": _plugins, "check": _check, "results": _results}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import errno
 import logging
 import sys
@@ -257,25 +258,42 @@ def _claim_output_dir(overrides: list[str], multirun: bool,
     RunDirLock(path).acquire()
 
 
-def run_command(argv: list[str]) -> int:
-    """`aga-studio run ARGS`: pre-flight every job, then hand the command line to Hydra."""
-    from hydra._internal.utils import get_args_parser
+def _command_line(argv: list[str]) -> argparse.Namespace:
+    """What aga-studio must know of a Hydra command line before Hydra runs it: the overrides and
+    the flags that change what a run does (Hydra's own flag names; Hydra parses the line itself)."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("overrides", nargs="*")
+    for flags in (("--help", "-h"), ("--hydra-help",), ("--version",), ("--resolve",),
+                  ("--run", "-r"), ("--multirun", "-m"), ("--shell-completion", "-sc")):
+        parser.add_argument(*flags, action="store_true")
+    for flags in (("--cfg", "-c"), ("--package", "-p"), ("--config-path", "-cp"),
+                  ("--config-name", "-cn"), ("--config-dir", "-cd"), ("--experimental-rerun",)):
+        parser.add_argument(*flags)
+    parser.add_argument("--info", "-i", nargs="?", const="all")
+    args, _ = parser.parse_known_args(argv)
+    return args
 
-    args, _ = get_args_parser().parse_known_args(argv)
-    informational = args.help or args.hydra_help or args.info or args.shell_completion
+
+def main() -> int:
+    """`aga-studio run ARGS` in a process of its own, whose sys.argv[1:] is ARGS (Hydra reads its
+    command line from sys.argv only): pre-flight every job, claim the output directory, then
+    hand the command line to Hydra."""
+    args = _command_line(sys.argv[1:])
+    informational = (args.help or args.hydra_help or args.version or args.info
+                     or args.shell_completion)
     if not informational:
         validate = args.cfg is None
-        validated = preflight(list(args.overrides), multirun=args.multirun, validate=validate)
-        if validate:
-            _claim_output_dir(list(args.overrides), args.multirun, validated)
+        overrides = list(args.overrides)
+        try:
+            validated = preflight(overrides, multirun=args.multirun, validate=validate)
+            if validate:
+                _claim_output_dir(overrides, args.multirun, validated)
+        except UserInputError as error:
+            print(f"aga-studio: error: {error}", file=sys.stderr)
+            return 2
     register_search_path()
-    saved = sys.argv
-    sys.argv = ["aga-studio run", *argv]
-    try:
-        hydra_task()
-    finally:
-        sys.argv = saved
+    hydra_task()
     return 0
 
 
-__all__ = ["execute", "hydra_task", "run_command"]
+__all__ = ["execute", "hydra_task", "main"]
