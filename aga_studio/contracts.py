@@ -33,8 +33,11 @@ from aga_studio.physics.mesh import PanelMesh
 
 
 def _admits_bool(annotation: Any) -> bool:
-    """True if a field's annotation lets a bool through (bool, Any, or a union holding one)."""
+    """True if a field's annotation lets a bool through (bool, Any, or a type holding one), or
+    holds a model, which checks its own fields."""
     if annotation is bool or annotation is Any:
+        return True
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return True
     return any(_admits_bool(arg) for arg in typing.get_args(annotation))
 
@@ -44,6 +47,8 @@ def _holds_bool(value: Any) -> bool:
         return True
     if isinstance(value, (list, tuple)):
         return any(_holds_bool(item) for item in value)
+    if isinstance(value, Mapping):
+        return any(_holds_bool(item) for item in value.values())
     return False
 
 

@@ -277,6 +277,7 @@ def test_a_refused_sweep_writes_nothing(workdir):
     (["+study=aero_polar"], "study.v_inf_m_s=inf", "study.v_inf_m_s"),
     (["+study=gas_tables"], "study.speed_m_s=1e9", "study.speed_m_s"),
     (["+study=mars_pareto"], "study.bounds.width_m=[4,inf]", "study.bounds.width_m"),
+    (["+study=mars_pareto"], "study.bounds.width_m=[true,10]", "study.bounds"),
     (["+study=mars_pareto"], "study.hypervolume_reference.q_stag_w_cm2=nan",
      "study.hypervolume_reference.q_stag_w_cm2"),
 ])
