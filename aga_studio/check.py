@@ -15,12 +15,14 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from pydantic import ValidationError
 
 from aga_studio.composition import compose_config
 from aga_studio.errors import UserInputError
 from aga_studio.provenance import physics_hash
+from aga_studio.registry import format_validation_error
 from aga_studio.rundir import is_locked
-from aga_studio.spec import validate_config
+from aga_studio.spec import Reference
 from aga_studio.store import PROVENANCE_FILE, file_sha256, job_dirs, read_provenance, read_table
 
 
@@ -112,12 +114,16 @@ def installed_references(provenance: dict[str, Any]) -> list[dict[str, Any]]:
     overrides = provenance.get("overrides")
     if not isinstance(overrides, list):
         raise UserInputError("provenance.json: no overrides to compose the study from")
-    run = validate_config(compose_config(overrides))
-    if physics_hash(run.config) != provenance.get("physics_hash"):
-        raise UserInputError(f"the installed study {run.spec.study.name!r} composed with the "
+    config = compose_config(overrides)  # composed, not run: files it names need not be here
+    if physics_hash(config) != provenance.get("physics_hash"):
+        raise UserInputError(f"the installed study {provenance.get('study')!r} composed with the "
                              "run's overrides is not the configuration of this run (physics "
                              "hash differs); the run comes from another version or was edited")
-    return [ref.model_dump() for ref in run.spec.references]
+    try:
+        return [Reference.model_validate(ref).model_dump()
+                for ref in config.get("references") or []]
+    except ValidationError as error:
+        raise UserInputError(format_validation_error(error, "references")) from None
 
 
 def check_run(run_dir: Path) -> list[CheckRow]:
