@@ -131,13 +131,20 @@ def is_locked(run_dir: Path) -> bool:
     return False
 
 
+#: where atomic writers put their temporaries: the run directory and its sub-directories (the
+#: optimizer state), never deeper, so that a run directory such as `.` is not searched whole
+TEMPORARY_PATTERNS = (".*.tmp", "*/.*.tmp")
+
+
 def remove_temporaries(run_dir: Path) -> list[Path]:
-    """Delete the `.tmp` files under run_dir that killed writes left; returns them."""
+    """Delete the hidden `.NAME....tmp` files that killed atomic writes left in run_dir (and
+    one level below); returns them."""
     removed = []
-    for path in Path(run_dir).rglob("*.tmp"):
-        if path.is_file():
-            path.unlink(missing_ok=True)
-            removed.append(path)
+    for pattern in TEMPORARY_PATTERNS:
+        for path in Path(run_dir).glob(pattern):
+            if path.is_file():
+                path.unlink(missing_ok=True)
+                removed.append(path)
     return removed
 
 

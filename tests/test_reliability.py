@@ -240,14 +240,17 @@ def test_resume_removes_the_temporaries_a_killed_run_left(workdir):
     assert run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir).returncode == 0
     provenance = json.loads((run / "provenance.json").read_text())
     (run / "provenance.json").write_text(json.dumps({**provenance, "status": "running"}))
-    leftovers = [run / ".flyby.parquet.12345.abcd.tmp",
-                 run / "optimizer_state" / "checkpoint.npz.x1y2.tmp"]
+    leftovers = [run / ".flyby.parquet.12345.abcd1234.tmp",
+                 run / "optimizer_state" / ".checkpoint.npz.x1y2z3.tmp"]
+    users_file = run / "notes.tmp"  # not a temporary of aga-studio's: kept
+    users_file.write_text("mine")
     for path in leftovers:
         path.parent.mkdir(exist_ok=True)
         path.write_bytes(b"half a file")
     again = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
     assert again.returncode == 0, again.stderr
     assert not any(path.exists() for path in leftovers)
+    assert users_file.read_text() == "mine"
 
 
 def test_a_refused_sweep_writes_nothing(workdir):

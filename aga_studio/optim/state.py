@@ -73,7 +73,8 @@ def save_state(path: str | os.PathLike[str], state: dict[str, Any]) -> None:
     text = json.dumps(scalars, sort_keys=True, allow_nan=True)
     arrays[_JSON_KEY] = np.frombuffer(text.encode("utf-8"), dtype=np.uint8)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    # hidden .NAME.XXXX.tmp: the run directory's cleanup removes those a killed run left
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as handle:
             np.savez(handle, **arrays)
