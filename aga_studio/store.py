@@ -194,7 +194,11 @@ def gather(sweep_dir: Path, table: str, include_incomplete: bool = False) -> pd.
     ``frame.attrs["left_out"]`` the others with their status (and reason)."""
     frames, jobs, left_out = [], [], {}
     for run_dir in job_dirs(sweep_dir):
-        provenance = read_provenance(run_dir)
+        try:
+            provenance = read_provenance(run_dir)
+        except UserInputError as error:  # a job killed mid-write of an old, non-atomic version
+            left_out[run_dir.name] = f"unreadable provenance ({error})"
+            continue
         status = str(provenance.get("status"))
         path = run_dir / f"{table}.parquet"
         if status != "complete" and not include_incomplete:
