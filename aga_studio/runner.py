@@ -229,6 +229,9 @@ def hydra_task(cfg: DictConfig) -> None:
     except RunFailed as error:
         print(f"aga-studio: run failed: {error}", file=sys.stderr)
         sys.exit(1)
+    except OSError as error:  # writing the provenance itself (a disk that filled up, say)
+        print(f"aga-studio: run failed: {_one_line(error)}", file=sys.stderr)
+        sys.exit(1)
     print(f"aga-studio: results in {run_dir}")
 
 
