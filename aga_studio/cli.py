@@ -1,11 +1,14 @@
 """`aga-studio` command line: parses the subcommand and dispatches; no logic of its own.
 
 Exit status: 0 success, 1 a failed check or a failed run, 2 bad input or usage.
+`run` replaces the calling process by the Hydra application (os.execv), so call it as a command,
+not as `main(["run", ...])` from a Python program that should go on (use aga_studio.api there).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -20,7 +23,8 @@ commands:
                           --cfg job, hydra/launcher=joblib|submitit_local|submitit_slurm)
   plugins [--kind KIND]   list installed plugins (kind, name, distribution, version, error)
   check RUN_DIR           compare a run's tables with its study's references (exit 1 on a fail)
-  results DIR TABLE       gather one table of every job of a multirun [--out FILE.parquet]
+  results DIR TABLE       gather one table of every complete job of a multirun
+                          [--out FILE.parquet] [--include-incomplete]
 """
 
 
@@ -74,17 +78,24 @@ def _check(argv: list[str]) -> int:
 
 
 def _results(argv: list[str]) -> int:
-    from aga_studio.store import gather
+    from aga_studio.store import gather, write_table
 
     parser = argparse.ArgumentParser(prog="aga-studio results")
     parser.add_argument("sweep_dir", type=Path)
     parser.add_argument("table", help="table name, e.g. flyby")
     parser.add_argument("--out", type=Path, help="write the gathered table as Parquet")
+    parser.add_argument("--include-incomplete", action="store_true",
+                        help="also gather jobs whose run failed or did not finish")
     args = parser.parse_args(argv)
-    frame = gather(args.sweep_dir, args.table)
+    frame = gather(args.sweep_dir, args.table, include_incomplete=args.include_incomplete)
+    jobs, left_out = frame.attrs["jobs"], frame.attrs["left_out"]
+    print(f"gathered jobs: {', '.join(jobs)}", file=sys.stderr)
+    for job, why in left_out.items():
+        print(f"left out job {job}: {why}", file=sys.stderr)
     if args.out:
-        frame.to_parquet(args.out, index=False)
-        print(f"wrote {args.out} ({len(frame)} rows)")
+        write_table(args.out, frame, {"gathered_from": str(args.sweep_dir), "table": args.table,
+                                      "jobs": jobs, "left_out": left_out})
+        print(f"wrote {args.out} ({len(frame)} rows of jobs {', '.join(jobs)})")
     else:
         with __import__("pandas").option_context("display.width", 200,
                                                  "display.max_columns", 50):
@@ -92,10 +103,18 @@ def _results(argv: list[str]) -> int:
     return 0
 
 
-def _run(argv: list[str]) -> int:
-    from aga_studio.runner import run_command
+#: the program `aga-studio run` becomes: Hydra reads its command line from sys.argv only, so a
+#: run gets a process of its own whose argv is the run's (no sys.argv swapping in this one)
+RUN_PROGRAM = ("import sys; sys.argv[0] = 'aga-studio run'; "
+               "from aga_studio.runner import main; sys.exit(main())")
 
-    return run_command(argv)
+
+def _run(argv: list[str]) -> int:
+    """Replaces this process (same pid, pipes and signals) by the Hydra application."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os.execv(sys.executable, [sys.executable, "-c", RUN_PROGRAM, *argv])
+    return 1  # not reached
 
 
 COMMANDS = {"run": _run, "plugins": _plugins, "check": _check, "results": _results}
