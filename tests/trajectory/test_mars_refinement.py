@@ -68,6 +68,29 @@ def test_slsqp_and_ipopt_reach_the_same_mars_optimum(tmp_path, cache):
     assert abs(values["ipopt"] - values["slsqp"]) < 1.0
 
 
+def test_refines_the_selection_of_a_pareto_run(tmp_path, cache):
+    # a mars_pareto run directory's selected.parquet (here written from the shipped vehicles,
+    # with the labels mars_pareto gives them)
+    from importlib import resources
+    shipped = pd.read_csv(str(resources.files("aga_studio.data")
+                              / "mars_refinement_vehicles.csv"), comment="#")
+    pareto = tmp_path / "pareto"
+    pareto.mkdir()
+    selected = shipped.drop(columns="vehicle").assign(
+        label=["max_velocity", "intermediate", "min_heating"])
+    selected.to_parquet(pareto / "selected.parquet")
+    result = run_cli("run", "+study=mars_refinement", "run.progress=false",
+                     f"run.cache_dir={cache}", "hydra.run.dir=run", f"study.pareto_run={pareto}",
+                     "study.vehicles=[min_heating]", "study.node_doubling_check=false",
+                     "trajectory.nodes=40", cwd=tmp_path, timeout=900)
+    assert result.returncode == 0, result.stderr
+    row = pd.read_parquet(tmp_path / "run" / "refinement.parquet").iloc[0]
+    assert row.vehicle == "min_heating" and row.converged
+    assert row.q_limit_w_cm2 == pytest.approx(shipped.q_stag_w_cm2.iloc[2])
+    # the same vehicle as soln3 of the default study: Table 3 within 1 %
+    assert abs(row.v_s_plus_m_s / 28898.0 - 1.0) < 0.01
+
+
 def test_an_unattainable_heating_limit_is_a_row_not_a_crash(tmp_path, cache):
     design = ["+design.length_m=20", "+design.width_m=10", "+design.theta_deg=4.1",
               "+design.delta_deg=6", "+design.m=0.54", "+design.n=0.9", "+design.nose_radius_m=0.3",
