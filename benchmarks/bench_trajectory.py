@@ -41,7 +41,7 @@ def shuttle(nodes: int, limit, solver: str):
 
 def mars_problem(cache: str):
     run = compose("mars_refinement", [f"run.cache_dir={cache}", "run.progress=false",
-                                      "study.table_altitude_step_m=5000"])
+                                      "+study.table_altitude_step_m=5000"])
     planet = run.spec.planet
     scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
                            planet.atmosphere_interface_altitude_m, 10000.0, 23312.4,
