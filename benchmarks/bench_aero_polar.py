@@ -2,7 +2,7 @@
 
 Target (issue 5): <= 20 ms per polar on one core. Prints panel-angle evaluations per second and
 the speed-up over a straightforward per-panel Python loop of the same method on the same mesh
-(aga_studio.physics.aerodynamics.panel_aerodynamics_loop), both run in this process.
+(tests/physics/panel_reference.py, the tests' oracle), both run in this process.
 
     python benchmarks/bench_aero_polar.py [--gas perfect|cea] [--repeat 50]
 """
@@ -18,7 +18,9 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse  # noqa: E402
 import math  # noqa: E402
 import statistics  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -26,11 +28,13 @@ from aga_studio.physics.aerodynamics import (  # noqa: E402
     incidence_lookup,
     max_lift_to_drag,
     panel_aerodynamics,
-    panel_aerodynamics_loop,
 )
 from aga_studio.physics.gas.perfect_gas import PerfectGas  # noqa: E402
 from aga_studio.physics.gas.tables import build_tables  # noqa: E402
 from aga_studio.physics.waverider import build_waverider  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "physics"))
+from panel_reference import panel_aerodynamics_loop  # noqa: E402
 
 # Paper-like condition (physics notes sections 1-4): h = 30 km in the mars_paper_fit atmosphere,
 # rho = 6.84e-3 exp(-h / 10.77 km), T = g H / R (isothermal), V = sqrt(V_inf^2 + 2 mu / r) with

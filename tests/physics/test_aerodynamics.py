@@ -1,4 +1,5 @@
-"""Tests of the HAB-style panel method (aga_studio.physics.aerodynamics).
+"""Tests of the HAB-style panel method (aga_studio.physics.aerodynamics; the per-panel loop of
+tests/physics/panel_reference.py is the oracle of the vectorized method).
 
 Exact references: the perfect-gas oblique shock and Prandtl-Meyer expansion of
 aga_studio.physics.gas.perfect_gas (exact theta-beta-M relation and nu(M)); the modified-Newtonian
@@ -20,7 +21,6 @@ from aga_studio.physics.aerodynamics import (
     lookup_accuracy,
     max_lift_to_drag,
     panel_aerodynamics,
-    panel_aerodynamics_loop,
     running_length,
     surface_state,
 )
@@ -29,6 +29,7 @@ from aga_studio.physics.gas.tables import build_tables
 from aga_studio.physics.mesh import BASE, LEADING_EDGE, LOWER, NOSE, REGIONS, UPPER, PanelMesh
 from aga_studio.physics.waverider import build_waverider
 from conftest import icosphere as unit_icosphere
+from panel_reference import panel_aerodynamics_loop
 
 # Flight condition: Mars-like CO2 (gamma 1.29, R = 191.09), M ~ 22.5.
 V, RHO, T = 5000.0, 1.0e-4, 200.0

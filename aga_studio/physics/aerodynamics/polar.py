@@ -1,0 +1,127 @@
+"""What a polar is and what is read off it: the coefficients over the angles of attack, the
+least-squares drag polar of paper Eq. 14 and (L/D)_max."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class AeroCoefficients:
+    """Force and moment coefficients over the angles of attack; every array has shape (A,).
+
+    C_L, C_D on ``reference_area_m2``; C_m on that area and ``reference_length_m``, about
+    ``moment_reference_m`` (body frame, m), positive nose up. ``*_pressure`` and ``*_friction``
+    are the two parts; the totals are their sums. l_over_d = cl / cd.
+    """
+
+    alpha_rad: np.ndarray
+    cl: np.ndarray
+    cd: np.ndarray
+    cm: np.ndarray
+    l_over_d: np.ndarray
+    cl_pressure: np.ndarray
+    cd_pressure: np.ndarray
+    cm_pressure: np.ndarray
+    cl_friction: np.ndarray
+    cd_friction: np.ndarray
+    cm_friction: np.ndarray
+    reference_area_m2: float
+    reference_length_m: float
+    moment_reference_m: tuple[float, float, float]
+
+    @property
+    def alpha_deg(self) -> np.ndarray:
+        return np.degrees(self.alpha_rad)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Arrays by name (alpha_deg, cl, cd, cm, l_over_d and the pressure/friction parts)."""
+        return {
+            "alpha_deg": self.alpha_deg,
+            "cl": self.cl,
+            "cd": self.cd,
+            "cm": self.cm,
+            "l_over_d": self.l_over_d,
+            "cl_pressure": self.cl_pressure,
+            "cd_pressure": self.cd_pressure,
+            "cm_pressure": self.cm_pressure,
+            "cl_friction": self.cl_friction,
+            "cd_friction": self.cd_friction,
+            "cm_friction": self.cm_friction,
+        }
+
+
+@dataclass(frozen=True)
+class DragPolar:
+    """Least-squares quadratic drag polar C_D = p1 C_L^2 + p2 C_L + p3 (paper Eq. 14)."""
+
+    p1: float
+    p2: float
+    p3: float
+    rms_residual: float  # root-mean-square of C_D - fit over the fitted points
+
+    def cd(self, cl):
+        cl = np.asarray(cl, dtype=float)
+        return (self.p1 * cl + self.p2) * cl + self.p3
+
+
+@dataclass(frozen=True)
+class LiftToDragMax:
+    """(L/D)_max and its angle of attack, refined by a parabola through the best three samples."""
+
+    l_over_d: float
+    alpha_rad: float
+    interior: bool  # False if the maximum is at an end of the sampled range (not refined)
+
+    @property
+    def alpha_deg(self) -> float:
+        return math.degrees(self.alpha_rad)
+
+
+
+def fit_drag_polar(cl, cd) -> DragPolar:
+    """Least-squares fit C_D = p1 C_L^2 + p2 C_L + p3 (paper Eq. 14) over the given points (pick
+    the angle range before calling; at least 3 finite points)."""
+    cl = np.asarray(cl, dtype=float).ravel()
+    cd = np.asarray(cd, dtype=float).ravel()
+    if cl.shape != cd.shape:
+        raise ValueError("cl and cd must have the same length")
+    ok = np.isfinite(cl) & np.isfinite(cd)
+    cl, cd = cl[ok], cd[ok]
+    if cl.size < 3:
+        raise ValueError("a quadratic drag polar needs at least 3 finite points")
+    design = np.column_stack([cl * cl, cl, np.ones_like(cl)])
+    (p1, p2, p3), *_ = np.linalg.lstsq(design, cd, rcond=None)
+    resid = cd - design @ np.array([p1, p2, p3])
+    return DragPolar(float(p1), float(p2), float(p3), float(np.sqrt(np.mean(resid**2))))
+
+
+def max_lift_to_drag(alpha_rad, l_over_d) -> LiftToDragMax:
+    """(L/D)_max over sampled angles, refined by the vertex of the parabola through the best sample
+    and its two neighbours (any spacing); an end-point maximum is returned as sampled."""
+    alpha = np.asarray(alpha_rad, dtype=float).ravel()
+    ld = np.asarray(l_over_d, dtype=float).ravel()
+    if alpha.shape != ld.shape or alpha.size == 0:
+        raise ValueError("alpha_rad and l_over_d must be non-empty and of the same length")
+    order = np.argsort(alpha)
+    alpha, ld = alpha[order], ld[order]
+    masked = np.where(np.isfinite(ld), ld, -np.inf)
+    i = int(np.argmax(masked))
+    if not np.isfinite(masked[i]):
+        raise ValueError("no finite L/D")
+    if i == 0 or i == alpha.size - 1 or not np.all(np.isfinite(ld[i - 1 : i + 2])):
+        return LiftToDragMax(float(ld[i]), float(alpha[i]), interior=False)
+    x0, x1, x2 = alpha[i - 1 : i + 2]
+    y0, y1, y2 = ld[i - 1 : i + 2]
+    # Newton form p(x) = y0 + d01 (x - x0) + curv (x - x0)(x - x1) through the three points
+    d01, d12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
+    curv = (d12 - d01) / (x2 - x0)
+    if not curv < 0.0:  # flat top: keep the sample
+        return LiftToDragMax(float(y1), float(x1), interior=True)
+    xv = 0.5 * (x0 + x1) - d01 / (2.0 * curv)  # p'(xv) = 0; within [x0, x2] as y1 is the max
+    xv = min(max(xv, x0), x2)
+    yv = y0 + (xv - x0) * (d01 + curv * (xv - x1))
+    return LiftToDragMax(float(yv), float(xv), interior=True)
