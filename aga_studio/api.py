@@ -12,9 +12,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from aga_studio.builtin.evaluation import DesignEvaluator
-from aga_studio.builtin.studies.mars_design import build_evaluator
+from aga_studio.builtin.evaluation import DesignEvaluator, EvaluationParams, build_evaluator
 from aga_studio.composition import preflight
+from aga_studio.errors import UserInputError
 from aga_studio.runner import RunContext
 from aga_studio.spec import ValidatedRun
 
@@ -29,4 +29,8 @@ def design_evaluator(run: ValidatedRun, altitudes_m: Sequence[float]) -> DesignE
     """The coupled evaluator of a design study's configuration, with gas tables over the span of
     `altitudes_m` (built once, then from the disk cache; compose with run.cache_dir=DIR to
     choose where)."""
-    return build_evaluator(RunContext(Path.cwd(), run, {}), run.study.params, list(altitudes_m))
+    params = run.study.params
+    if not isinstance(params, EvaluationParams):
+        raise UserInputError(f"study {run.spec.study.name!r} evaluates no designs (its runner "
+                             f"is {run.study.name!r})")
+    return build_evaluator(RunContext(Path.cwd(), run, {}), params, list(altitudes_m))

@@ -154,10 +154,15 @@ def preflight(overrides: list[str], multirun: bool, validate: bool = True) -> li
                 raise UserInputError(f"study: no study selected; add +study=NAME (available: "
                                      f"{studies})")
             run = validate_config(config)
-            for choice in run.models.values():
+            models = {}
+            for kind, choice in run.models.items():
                 try:
-                    choice.instantiate()  # files named by a config (profiles, meshes) load now
+                    models[kind] = choice.instantiate()  # files named by a config load now
                 except ValueError as error:
                     raise UserInputError(f"{choice.kind}: {error}") from None
+            try:  # checks across blocks: the design against the geometry, bounds, altitudes
+                run.study.instantiate().check(models, run.spec.planet, run.spec.design)
+            except ValueError as error:
+                raise UserInputError(" ".join(str(error).split())) from None
             validated.append(run)
     return validated

@@ -15,8 +15,9 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, Protocol
+from typing import Any, ClassVar, Protocol, Self
 
 import numpy as np
 import pandas as pd
@@ -73,22 +74,64 @@ class AtmosphereModel(Plugin):
 
 
 class Shape(Protocol):
-    """A built vehicle: feasibility first, then the mesh and derived quantities."""
+    """A built vehicle: feasibility first, then the mesh and derived quantities.
+
+    When ``feasible`` is False only the first three attributes are read. When it is True,
+    aga-studio checks on receipt that ``mesh`` has panels and that the numbers are finite, the
+    areas, volume, length and nose radius > 0.
+    """
 
     feasible: bool
     infeasible_reason: str  # "" when feasible
     violation: float  # >= 0; 0 when feasible; a smooth measure an optimizer can constrain
-    volume_m3: float
-    planform_area_m2: float
+    mesh: PanelMesh | None  # closed, region-tagged, outward normals; None when infeasible
+    volume_m3: float  # enclosed volume; mass = volume x the vehicle's density
+    planform_area_m2: float  # projection on the x-y plane
+    wetted_area_m2: float  # surface area without the base
+    base_area_m2: float  # area of the base (region "base")
+    reference_area_m2: float  # S of C_L and C_D (the paper's S_p = w l / (n + 1) for its body)
+    length_m: float  # x extent, nose to base
+    nose_radius_m: float  # of the stagnation point and the leading edge (heating), m
+
+    @property
+    def centerline_incidence_rad(self) -> float:
+        """Incidence of the ventral centerline to the body axis at alpha = 0 (rad), for the
+        centerline heating at mid-length (the waverider's theta); NaN if the body has none."""
+        ...
+
+    def lawgs_objects(self) -> list[Any]:
+        """The shape as LaWGS objects (aga_studio.physics.mesh_io.LawgsObject) for its files."""
+        ...
 
 
 class GeometryModel(Plugin):
-    """A vehicle shape from its parameters (its Params are the design variables)."""
+    """A vehicle shape from its parameters.
+
+    ``design_variables`` names the Params fields that an optimization varies (with the flight
+    variables they make the design problem, see aga_studio.builtin.problem); the other fields
+    (resolution, a file path) stay as configured. Units are those of the names (_m, _deg; none:
+    dimensionless).
+    """
+
+    #: the Params fields that are design variables, in the order of the design vector
+    design_variables: ClassVar[tuple[str, ...]] = ()
 
     @abstractmethod
     def build(self) -> Shape:
         """Build the shape. An invalid parameter combination is a result (feasible=False with a
         reason and a violation), never an exception."""
+
+    def with_design(self, **values: float) -> Self:
+        """This geometry with some design variables set: a new instance (this one is unchanged).
+        A value outside the Params' domain raises pydantic's ValidationError (a ValueError)."""
+        unknown = sorted(set(values) - set(self.design_variables))
+        if unknown:
+            raise ValueError(f"{', '.join(unknown)}: not design variables of "
+                             f"{type(self).__name__} (design variables: "
+                             f"{', '.join(self.design_variables) or 'none'})")
+        if not values:
+            return self
+        return type(self)(self.Params.model_validate({**self.params.model_dump(), **values}))
 
 
 class GasModel(Plugin):
@@ -104,15 +147,39 @@ class GasModel(Plugin):
         arrays of any shape (see aga_studio.physics.gas.tables.FlowTables)."""
 
 
+@dataclass(frozen=True)
+class FlightCondition:
+    """A freestream at which a polar is wanted when it is not the gas tables' own."""
+
+    density_kg_m3: float
+    temperature_k: float
+    speed_m_s: float
+
+
 class AerodynamicsModel(Plugin):
-    """Force coefficients of a region-tagged panel mesh."""
+    """Force coefficients of a region-tagged panel mesh.
+
+    The result is an AeroCoefficients (aga_studio.physics.aerodynamics.AeroCoefficients).
+    aga-studio reads, and checks on receipt, only its totals: ``alpha_rad``, ``cl`` and ``cd``,
+    arrays of shape (A,) equal to the angles asked for, finite, with cd > 0, on the reference
+    area asked for. Everything else is optional (None when a model does not compute it) and only
+    reported: ``cm`` (about ``moment_reference_m``, on ``reference_length_m``), and the pressure
+    and friction parts ``cl_pressure``, ``cd_pressure``, ``cm_pressure``, ``cl_friction``,
+    ``cd_friction``, ``cm_friction`` (when given, each total is the sum of its two parts).
+    """
 
     @abstractmethod
     def polar(self, mesh: PanelMesh, flow_tables: FlowTables, alpha_rad: np.ndarray,
-              reference_area_m2: float | None = None) -> AeroCoefficients:
+              reference_area_m2: float | None = None,
+              flight: FlightCondition | None = None) -> AeroCoefficients:
         """Coefficients at each angle of attack (alpha_rad shape (A,), body axes x downstream,
-        z up, alpha > 0 nose up): arrays (A,) of C_L, C_D, C_m, L/D and their pressure and
-        friction parts, on reference_area_m2 (default: the mesh's planform area)."""
+        z up, alpha > 0 nose up), on reference_area_m2 (default: the mesh's planform area).
+
+        flight: the freestream to evaluate at. None: the tables' own freestream. Given: the
+        tables are those of a nearby condition (the coupled evaluation tabulates the gas at
+        altitude nodes) and the model accounts for the difference itself (e.g. by scaling its
+        friction to this Reynolds number); a model that depends on nothing but the tables may
+        ignore it."""
 
 
 class Material(Protocol):
@@ -165,9 +232,6 @@ class DynamicsModel(Plugin):
 class Optimizer(Plugin):
     """Batch multi-objective optimizer: ask a generation, evaluate it as one batch, tell."""
 
-    #: file names the engine keeps in its state directory (checkpoint, optuna storage)
-    state_files: ClassVar[tuple[str, ...]] = ()
-
     @abstractmethod
     def create(self, lower: np.ndarray, upper: np.ndarray, n_objectives: int, seed: int,
                state_dir: Path) -> BatchOptimizer:
@@ -178,18 +242,54 @@ class Optimizer(Plugin):
         parameters give a bit-identical front."""
 
 
+class Planet(Protocol):
+    """The validated planet block."""
+
+    name: str
+    mu_m3_s2: float  # gravitational parameter
+    radius_m: float  # reference radius of altitudes
+    atmosphere_interface_altitude_m: float  # top of the atmosphere
+    heliocentric_speed_m_s: float  # default V_p of flyby studies
+
+
+class RunOptions(Protocol):
+    """The validated run block."""
+
+    workers: int  # worker processes for batch evaluations (1: in this process)
+    progress: bool  # show progress bars
+    resume: bool  # continue a killed run from its checkpoint
+    start_method: str  # multiprocessing start method of the workers: fork, spawn, forkserver
+
+
 class StudyContext(Protocol):
     """What the runner hands a study: its validated configuration and the run's services."""
 
-    run_dir: Path
-    seed: int
-    config: Mapping[str, Any]  # the resolved, validated configuration as plain data
-    planet: Any  # the validated planet
-    atmosphere: AtmosphereModel
-    cache_dir: Path  # where expensive physics (gas tables) is cached by content hash
+    @property
+    def run_dir(self) -> Path: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def config(self) -> Mapping[str, Any]:
+        """The resolved, validated configuration as plain data."""
+        ...
+    @property
+    def planet(self) -> Planet: ...
+    @property
+    def material(self) -> Material: ...
+    @property
+    def run_options(self) -> RunOptions: ...
+    @property
+    def atmosphere(self) -> AtmosphereModel: ...
+    @property
+    def cache_dir(self) -> Path:
+        """Where expensive physics (gas tables) is cached by content hash."""
+        ...
 
     def load_model(self, kind: str) -> Plugin:
         """The plugin the configuration selects for a model kind, with its validated params."""
+
+    def model_name(self, kind: str) -> str:
+        """The registered name of the plugin selected for a kind (for messages)."""
 
     def write_table(self, name: str, table: pd.DataFrame,
                     units: Mapping[str, str] | None = None) -> Path:
@@ -201,6 +301,14 @@ class Study(Plugin):
 
     #: names of the tables this study writes (RUN_DIR/<name>.parquet)
     tables: ClassVar[tuple[str, ...]] = ()
+    #: True: the study evaluates points of the design problem and takes a `design` block
+    takes_design: ClassVar[bool] = False
+
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        """Checks across blocks before anything runs (the design block against the geometry's
+        design variables, bounds against what the models can serve): raise ValueError with a
+        message that starts with the key ("design.length_m: ..."). Default: nothing to check."""
 
     @abstractmethod
     def run(self, context: StudyContext) -> None:

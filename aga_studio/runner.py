@@ -21,7 +21,7 @@ from aga_studio.contracts import AtmosphereModel, Plugin
 from aga_studio.errors import RunFailed, UserInputError
 from aga_studio.provenance import git_commit, host_info, package_versions, physics_hash
 from aga_studio.registry import core_config_dir, list_plugins, plugin_names
-from aga_studio.spec import PlanetSpec, ValidatedRun, validate_config
+from aga_studio.spec import MaterialSpec, PlanetSpec, RunOptions, ValidatedRun, validate_config
 from aga_studio.store import PROVENANCE_FILE, read_provenance, write_json, write_table
 
 log = logging.getLogger("aga_studio")
@@ -63,6 +63,18 @@ class RunContext:
     @property
     def planet(self) -> PlanetSpec:
         return self.validated.spec.planet
+
+    @property
+    def material(self) -> MaterialSpec:
+        return self.validated.spec.material
+
+    @property
+    def run_options(self) -> RunOptions:
+        return self.validated.spec.run
+
+    def model_name(self, kind: str) -> str:
+        choice = self.validated.models.get(kind)
+        return choice.name if choice is not None else "?"
 
     @property
     def cache_dir(self) -> Path:

@@ -41,6 +41,9 @@ class RunOptions(StrictModel):
     progress: bool = Field(True, description="show progress bars on long work")
     resume: bool = Field(False, description="continue the killed run in hydra.run.dir from its "
                          "checkpoint (same configuration)")
+    start_method: Literal["fork", "spawn", "forkserver"] = Field(
+        "fork", description="multiprocessing start method of the worker processes (fork: fast "
+        "on Linux; spawn: fresh interpreters, the portable choice)")
 
 
 class Reference(StrictModel):
@@ -159,15 +162,9 @@ def validate_config(config: Mapping[str, Any]) -> ValidatedRun:
     study_params = {k: v for k, v in config["study"].items() if k not in ("name", "runner")}
     study = ModelChoice("study", spec.study.runner, study_cls,
                         validate_params(study_cls, study_params, key="study"))
-    design_model = getattr(study_cls, "DesignParams", None)
-    if spec.design is not None:
-        if design_model is None:
-            raise UserInputError(f"design: study runner {spec.study.runner!r} takes no design "
-                                 "block")
-        try:
-            design_model.model_validate(spec.design)
-        except ValidationError as error:
-            raise UserInputError(format_validation_error(error, "design", design_model)) from None
+    if spec.design is not None and not study_cls.takes_design:
+        # the design's values are checked against the geometry by the study (Study.check)
+        raise UserInputError(f"design: study runner {spec.study.runner!r} takes no design block")
     models = {kind: _model_choice(kind, config[kind])
               for kind in MODEL_GROUPS if config.get(kind) is not None}
     return ValidatedRun(config, spec, study, models)

@@ -12,6 +12,7 @@ run:
   workers: 1           # worker processes for batch evaluations
   progress: true       # progress bars on long work
   resume: false        # continue a killed run in hydra.run.dir from its checkpoint
+  start_method: fork   # worker processes: fork (fast, Linux) or spawn (portable)
 
 hydra:
   run:

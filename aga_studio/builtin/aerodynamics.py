@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from functools import cached_property
 from typing import Literal
 
+import numpy as np
 from pydantic import Field
 
-from aga_studio.contracts import AerodynamicsModel, PluginParams
+from aga_studio.contracts import AerodynamicsModel, FlightCondition, PluginParams
 from aga_studio.physics.aerodynamics import (
     PAPER_METHODS,
     PAPER_WALL_TEMPERATURE_K,
@@ -15,6 +18,8 @@ from aga_studio.physics.aerodynamics import (
     PanelMethodOptions,
     panel_aerodynamics,
 )
+from aga_studio.physics.gas.tables import FlowTables
+from aga_studio.physics.mesh import PanelMesh
 
 Region = Literal["nose", "leading_edge", "lower", "upper", "base"]
 
@@ -54,7 +59,29 @@ class HabAerodynamics(AerodynamicsModel):
             wall_temperature_k=dict(p.wall_temperature_k), omega=p.omega,
             chapman_rubesin=p.chapman_rubesin, edge_running_length=p.edge_running_length)
 
-    def polar(self, mesh, flow_tables, alpha_rad, reference_area_m2=None) -> AeroCoefficients:
-        return panel_aerodynamics(mesh, flow_tables, alpha_rad, self.options,
-                                  reference_area_m2=reference_area_m2,
-                                  moment_reference_m=self.params.moment_reference_m)
+    def polar(self, mesh: PanelMesh, flow_tables: FlowTables, alpha_rad: np.ndarray,
+              reference_area_m2: float | None = None,
+              flight: FlightCondition | None = None) -> AeroCoefficients:
+        coefficients = panel_aerodynamics(mesh, flow_tables, alpha_rad, self.options,
+                                          reference_area_m2=reference_area_m2,
+                                          moment_reference_m=self.params.moment_reference_m)
+        if flight is None:
+            return coefficients
+        return self._at_reynolds_number_of(flight, flow_tables, coefficients)
+
+    def _at_reynolds_number_of(self, flight: FlightCondition, flow_tables: FlowTables,
+                               c: AeroCoefficients) -> AeroCoefficients:
+        """The tables' pressure part with the friction part scaled to the flight's Reynolds
+        number: laminar C_f ~ Re^-1/2 (Eq. 6), mu ~ T^omega from the tables' freestream. The
+        pressure part is kept: the shock and expansion tables depend little on density."""
+        node = flow_tables.freestream
+        mu = node.mu * (flight.temperature_k / node.t) ** self.params.omega
+        scale = math.sqrt((node.rho * node.velocity / node.mu)
+                          / (flight.density_kg_m3 * flight.speed_m_s / mu))
+        assert c.cl_friction is not None and c.cd_friction is not None  # the panel method's
+        assert c.cm_friction is not None and c.cl_pressure is not None  # parts are all given
+        assert c.cd_pressure is not None and c.cm_pressure is not None
+        cl_f, cd_f, cm_f = scale * c.cl_friction, scale * c.cd_friction, scale * c.cm_friction
+        return replace(c, cl=c.cl_pressure + cl_f, cd=c.cd_pressure + cd_f,
+                       cm=c.cm_pressure + cm_f, cl_friction=cl_f, cd_friction=cd_f,
+                       cm_friction=cm_f)

@@ -1,23 +1,25 @@
 """The coupled evaluation of one design: the function the optimizer calls tens of thousands of
-times (paper section IV).
+times (paper section IV). It composes the plugins of the run; it re-implements none of them.
 
-    design (l, w, theta, delta, m, n, r_n, h)
-      -> geometry (mesh, volume) -> mass = volume x vehicle density
+    design (the geometry's design variables, altitude h; see aga_studio.builtin.problem)
+      -> geometry.with_design(...).build() -> shape (mesh, volume, areas, nose radius)
+      -> mass = volume x vehicle density
       -> flight condition at h: rho(h), T(h), V0 = sqrt(V_inf^2 + 2 mu / (R + h))
       -> gas tables of the nearest altitude node (built once per study, cached on disk)
-      -> polar over the angle grid -> (L/D)_max and the Eq. 14 drag polar
-      -> equilibrium glide -> V_s+, bending
-      -> stagnation heating (convective + radiative) and wall temperature at (rho(h), V0)
+      -> aerodynamics.polar(mesh, tables, angles, flight=(rho, T, V0)) -> (L/D)_max, drag polar
+      -> dynamics.fly(...) -> V_s+, bending
+      -> heating: stagnation (convective + radiative) and wall temperature at (rho(h), V0)
 
 The altitude is a design variable, so CEA cannot run per design: an AltitudeTableGrid holds the
-tables at altitude nodes. A design uses the node nearest to its altitude for the shock and
-expansion tables, which depend little on density, and scales the friction coefficients to its own
-Reynolds number (C_f ~ Re^-1/2, Eq. 6), which is where the altitude acts most on L/D (paper
-section III). tests/test_evaluation.py measures the resulting (L/D)_max error against tables built
-at the design's own altitude.
+tables at altitude nodes. The polar is asked for at the design's own flight condition with the
+nearest node's tables; how the model accounts for the difference is the model's business (the
+`hab` model scales its friction to the design's Reynolds number with its own omega).
+tests/test_evaluation.py measures the resulting (L/D)_max error against tables built at the
+design's own altitude.
 
-Infeasible designs (shape, or lift not attainable) are rows with a reason and a violation, never
-exceptions.
+Every design is a row: feasible, or infeasible with a reason that names the cause (the field and
+value out of the geometry's domain, the plugin and field of a bad result, the lift not
+attainable) and a violation measure for the optimizer; never an exception.
 """
 
 from __future__ import annotations
@@ -27,29 +29,44 @@ import multiprocessing
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import Annotated, Any
 
 import numpy as np
 import threadpoolctl
+from pydantic import Field, model_validator
 from scipy.interpolate import PchipInterpolator
+from tqdm import tqdm
 
+from aga_studio.builtin.plugin_output import (
+    PLUGIN_FAILURE_VIOLATION,
+    PluginOutputError,
+    call_plugin,
+    check_atmosphere,
+    check_coefficients,
+    check_glide,
+    check_heating,
+    check_shape,
+)
+from aga_studio.builtin.problem import DesignOutOfDomain, DesignProblem
 from aga_studio.contracts import (
     AerodynamicsModel,
     AtmosphereModel,
     DynamicsModel,
+    FlightCondition,
     GasModel,
     GeometryModel,
     HeatingModel,
     Material,
+    PluginParams,
+    Shape,
+    StudyContext,
 )
 from aga_studio.physics.aerodynamics import fit_drag_polar, max_lift_to_drag
 from aga_studio.physics.flyby import periapsis_speed_m_s
 from aga_studio.physics.gas.tables import FlowTables
+from aga_studio.physics.glide import GlideHistory
 from aga_studio.physics.mesh import LEADING_EDGE
 
-#: the design vector of the paper, in order
-DESIGN_VARIABLES = ("length_m", "width_m", "theta_deg", "delta_deg", "m", "n", "nose_radius_m",
-                    "altitude_m")
-GEOMETRY_VARIABLES = DESIGN_VARIABLES[:-1]
 RESULT_COLUMNS = ("v_s_plus_m_s", "bending_deg", "atmospheric_bending_deg", "v_inf_plus_m_s",
                   "time_in_atmosphere_s", "cl_required_max", "l_over_d_max", "polar_p1",
                   "polar_p2", "polar_p3",
@@ -58,6 +75,80 @@ RESULT_COLUMNS = ("v_s_plus_m_s", "bending_deg", "atmospheric_bending_deg", "v_i
                   "wall_temp_leading_edge_k", "q_centerline_w_cm2", "wall_temp_centerline_k",
                   "alpha_entry_deg", "mass_kg", "volume_m3",
                   "reference_area_m2", "feasible", "infeasible_reason", "violation")
+#: multiprocessing start methods the worker pool can use (run.start_method)
+START_METHODS = ("fork", "spawn", "forkserver")
+
+
+class EvaluationParams(PluginParams):
+    """What every design evaluation needs besides the design (mars_design, mars_pareto,
+    mars_table2)."""
+
+    v_inf_minus_m_s: float = Field(gt=0, description="hyperbolic excess speed before the flyby")
+    approach_angle_deg: float = Field(ge=0, le=180, description="angle between V_inf- and V_p")
+    heliocentric_speed_m_s: float = Field(gt=0, description="planet's heliocentric speed V_p")
+    vehicle_density_kg_m3: float = Field(80.0, gt=0, description="mass = volume x density")
+    alpha_deg: list[Annotated[float, Field(ge=-30, le=60)]] = Field(
+        default_factory=lambda: [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 13.0, 17.0, 22.0, 30.0],
+        min_length=4, description="angles of the polar: dense where (L/D)max lies, up to the "
+        "C_L that high altitudes need")
+    table_altitude_step_m: float = Field(250.0, gt=0, description="gas-table node spacing")
+
+    @model_validator(mode="after")
+    def _increasing_angles(self) -> EvaluationParams:
+        if any(b <= a for a, b in zip(self.alpha_deg, self.alpha_deg[1:], strict=False)):
+            raise ValueError("alpha_deg must increase")
+        return self
+
+
+def check_body_nose_radius(problem: DesignProblem, key: str = "geometry.nose_radius_m") -> None:
+    """ValueError naming the key when the nose radius the heating needs is neither a design
+    variable nor a finite positive value of the configured body."""
+    if "nose_radius_m" in problem.variables:
+        return
+    shape = problem.geometry.build()
+    radius = getattr(shape, "nose_radius_m", math.nan) if shape.feasible else math.nan
+    if not (isinstance(radius, int | float) and math.isfinite(radius) and radius > 0):
+        raise ValueError(f"{key}: the coupled evaluation needs the body's nose radius for its "
+                         f"heating (found {radius!r}); give it in m, e.g. {key}=0.1")
+
+
+def build_evaluator(context: StudyContext, params: EvaluationParams,
+                    altitudes_m: Sequence[float]) -> DesignEvaluator:
+    """The evaluator of a run: the design problem of the configured geometry, the models of the
+    config, gas tables over the altitudes' span (within the atmosphere)."""
+    planet = context.planet
+    scenario = Scenario(planet.mu_m3_s2, planet.radius_m, params.v_inf_minus_m_s,
+                        params.approach_angle_deg, params.heliocentric_speed_m_s,
+                        params.vehicle_density_kg_m3)
+    geometry = context.load_model("geometry")
+    assert isinstance(geometry, GeometryModel)
+    problem = DesignProblem.of(geometry)
+    top = float(planet.atmosphere_interface_altitude_m)
+    servable = [h for h in altitudes_m if 0.0 <= h <= top] or [top]  # others: infeasible rows
+    bar = tqdm(desc="gas tables", unit="condition", disable=not context.run_options.progress,
+               leave=False)
+
+    def progress(done: int, total: int) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
+
+    gas = context.load_model("gas")
+    assert isinstance(gas, GasModel)
+    grid = AltitudeTableGrid.build(
+        gas, context.atmosphere, scenario, min(servable), max(servable),
+        params.table_altitude_step_m, context.cache_dir, progress=progress)
+    bar.close()
+    models = {kind: context.load_model(kind) for kind in ("aerodynamics", "heating", "dynamics")}
+    assert isinstance(models["aerodynamics"], AerodynamicsModel)
+    assert isinstance(models["heating"], HeatingModel)
+    assert isinstance(models["dynamics"], DynamicsModel)
+    labels = {kind: f"{kind} plugin {context.model_name(kind)!r}"
+              for kind in ("geometry", "aerodynamics", "heating", "dynamics", "atmosphere")}
+    return DesignEvaluator(
+        problem=problem, aerodynamics=models["aerodynamics"], heating=models["heating"],
+        dynamics=models["dynamics"], atmosphere=context.atmosphere, material=context.material,
+        scenario=scenario, grid=grid, alpha_deg=params.alpha_deg, labels=labels,
+        start_method=context.run_options.start_method)
 
 
 @dataclass(frozen=True)
@@ -111,24 +202,29 @@ class AltitudeTableGrid:
 
 
 def _infeasible_row(design: Mapping[str, float], reason: str, violation: float,
-                    **known) -> dict:
-    row = {name: float(design[name]) for name in DESIGN_VARIABLES}
+                    **known: Any) -> dict[str, Any]:
+    row: dict[str, Any] = {name: float(value) for name, value in design.items()}
     row.update({column: math.nan for column in RESULT_COLUMNS})
     row.update(known, feasible=False, infeasible_reason=reason, violation=float(violation))
     return row
 
 
 class DesignEvaluator:
-    """Evaluates designs (mappings with DESIGN_VARIABLES) into result rows; picklable, so that
-    worker processes get one copy each."""
+    """Evaluates designs (mappings with the problem's variables) into result rows; picklable, so
+    that worker processes get one copy each.
 
-    def __init__(self, *, geometry_cls: type[GeometryModel], geometry_options: Mapping,
-                 aerodynamics: AerodynamicsModel, heating: HeatingModel,
-                 dynamics: DynamicsModel, atmosphere: AtmosphereModel, material: Material,
-                 scenario: Scenario, grid: AltitudeTableGrid, alpha_deg: Sequence[float],
-                 viscosity_exponent: float = 0.75):
-        self.geometry_cls = geometry_cls
-        self.geometry_options = dict(geometry_options)  # non-design geometry params (resolution)
+    `labels` names each plugin in messages ("aerodynamics plugin 'hab'"), by kind.
+    """
+
+    def __init__(self, *, problem: DesignProblem, aerodynamics: AerodynamicsModel,
+                 heating: HeatingModel, dynamics: DynamicsModel, atmosphere: AtmosphereModel,
+                 material: Material, scenario: Scenario, grid: AltitudeTableGrid,
+                 alpha_deg: Sequence[float], labels: Mapping[str, str] | None = None,
+                 start_method: str = "fork"):
+        if start_method not in START_METHODS:
+            raise ValueError(f"start_method must be one of {', '.join(START_METHODS)}, "
+                             f"not {start_method!r}")
+        self.problem = problem
         self.aerodynamics = aerodynamics
         self.heating = heating
         self.dynamics = dynamics
@@ -137,37 +233,58 @@ class DesignEvaluator:
         self.scenario = scenario
         self.grid = grid
         self.alpha_rad = np.radians(np.asarray(alpha_deg, dtype=float))
-        self.viscosity_exponent = viscosity_exponent
+        kinds = ("geometry", "aerodynamics", "heating", "dynamics", "atmosphere")
+        self.labels = {kind: f"{kind} plugin" for kind in kinds} | dict(labels or {})
+        self.start_method = start_method
 
-    def polar(self, shape, altitude_m: float, density_kg_m3: float, temperature_k: float,
-              speed_m_s: float):
-        """Coefficients on the nearest node's tables, friction scaled to this Reynolds number."""
-        tables = self.grid.nearest(altitude_m)
-        coefficients = self.aerodynamics.polar(shape.mesh, tables, self.alpha_rad,
-                                               reference_area_m2=shape.reference_area_m2)
-        node = tables.freestream
-        mu = node.mu * (temperature_k / node.t) ** self.viscosity_exponent
-        scale = math.sqrt((node.rho * node.velocity / node.mu) / (density_kg_m3 * speed_m_s / mu))
-        cl = coefficients.cl_pressure + scale * coefficients.cl_friction
-        cd = coefficients.cd_pressure + scale * coefficients.cd_friction
-        return cl, cd
+    def shape(self, design: Mapping[str, float]) -> Shape:
+        """The checked shape of a design (DesignOutOfDomain, PluginOutputError)."""
+        geometry = self.problem.shape_model(design)
+        label = self.labels["geometry"]
+        return check_shape(label, call_plugin(label, geometry.build))
 
-    def evaluate(self, design: Mapping[str, float], with_history: bool = False):
-        """One design -> (row, glide history or None)."""
+    def polar(self, shape: Shape, altitude_m: float, density_kg_m3: float, temperature_k: float,
+              speed_m_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(C_L, C_D) at the design's flight condition, with the nearest node's gas tables."""
+        label = self.labels["aerodynamics"]
+        coefficients = call_plugin(
+            label, self.aerodynamics.polar, shape.mesh, self.grid.nearest(altitude_m),
+            self.alpha_rad, reference_area_m2=shape.reference_area_m2,
+            flight=FlightCondition(density_kg_m3, temperature_k, speed_m_s))
+        return check_coefficients(label, coefficients, self.alpha_rad)
+
+    def evaluate(self, design: Mapping[str, float], with_history: bool = False
+                 ) -> tuple[dict[str, Any], GlideHistory | None]:
+        """One design -> (row, glide history or None); never raises for a design."""
+        design = {name: float(design[name]) for name in self.problem.variables}
         try:
-            params = {**self.geometry_options, **{k: float(design[k]) for k in GEOMETRY_VARIABLES}}
-            shape = self.geometry_cls(self.geometry_cls.Params(**params)).build()
-        except ValueError as error:  # out of the geometry's domain (pydantic or physics)
-            return _infeasible_row(design, f"invalid geometry: {error}".splitlines()[0], 1e6), None
+            return self._evaluate(design, with_history)
+        except DesignOutOfDomain as error:
+            return _infeasible_row(design, str(error), error.violation), None
+        except PluginOutputError as error:
+            return _infeasible_row(design, str(error), PLUGIN_FAILURE_VIOLATION), None
+
+    def _evaluate(self, design: dict[str, float], with_history: bool
+                  ) -> tuple[dict[str, Any], GlideHistory | None]:
+        h = design["altitude_m"]
+        low, high = self.grid.altitudes_m[0], self.grid.altitudes_m[-1]
+        if not low - 1e-6 <= h <= high + 1e-6:
+            distance = max(low - h, h - high)
+            return _infeasible_row(
+                design, f"altitude_m = {h!r}: outside the gas tables' altitudes {low:g}..{high:g}"
+                " m (the altitudes the atmosphere serves)",
+                1.0 + distance / max(high - low, 1.0)), None
+        shape = self.shape(design)
         if not shape.feasible:
             return _infeasible_row(design, shape.infeasible_reason, shape.violation), None
-        h = float(design["altitude_m"])
-        state = self.atmosphere.state(np.array([h]))
+        label = self.labels["atmosphere"]
+        state = check_atmosphere(label, call_plugin(label, self.atmosphere.state, np.array([h])),
+                                 h)
         rho, temperature = float(state.density_kg_m3[0]), float(state.temperature_k[0])
         speed = self.scenario.entry_speed_m_s(h)
         mass = shape.volume_m3 * self.scenario.vehicle_density_kg_m3
-        known = {"mass_kg": mass, "volume_m3": shape.volume_m3,
-                 "reference_area_m2": shape.reference_area_m2}
+        known: dict[str, Any] = {"mass_kg": mass, "volume_m3": shape.volume_m3,
+                                 "reference_area_m2": shape.reference_area_m2}
 
         cl, cd = self.polar(shape, h, rho, temperature, speed)
         best = max_lift_to_drag(self.alpha_rad, cl / cd)
@@ -175,13 +292,20 @@ class DesignEvaluator:
         # alpha over the grid), so that it is exact at the points and follows the polar's
         # curvature between them; the Eq. 14 quadratic is kept for the reports
         lifting = cl >= 0.0
+        if np.count_nonzero(lifting) < 3:
+            return _infeasible_row(
+                design, f"{self.labels['aerodynamics']}: cl >= 0 at only "
+                f"{np.count_nonzero(lifting)} of the polar's angles (max cl = {float(cl.max()):.4g}"
+                "); the drag polar needs 3", 1.0 + float(3 - np.count_nonzero(lifting)),
+                **known), None
         fit = fit_drag_polar(cl[lifting], cd[lifting])
+        drag_polar: Callable[[np.ndarray], np.ndarray]
         if np.all(np.diff(cl) > 0):
             drag_polar = PchipInterpolator(cl, cd, extrapolate=True)
         else:  # C_L not monotone in alpha: C_D(C_L) is no function of the points; use Eq. 14
             drag_polar = fit.cd
-        stagnation = self.heating.stagnation(rho, speed, float(design["nose_radius_m"]),
-                                             self.material)
+        nose_radius = float(shape.nose_radius_m)
+        stagnation = self._heating("stagnation", (), rho, speed, nose_radius, self.material)
         known.update(polar_p1=fit.p1, polar_p2=fit.p2, polar_p3=fit.p3,
                      l_over_d_max=best.l_over_d, alpha_l_over_d_max_deg=math.degrees(
             best.alpha_rad), q_stag_w_cm2=float(stagnation.q_total_w_cm2),
@@ -190,23 +314,27 @@ class DesignEvaluator:
             wall_temp_k=float(stagnation.wall_temperature_k),
             wall_temp_margin_k=float(stagnation.margin_k))
 
-        def heating_along(density, speed_m_s):
-            return self.heating.stagnation(density, speed_m_s, float(design["nose_radius_m"]),
-                                           self.material).q_total_w_cm2
+        def heating_along(density: np.ndarray, speed_m_s: np.ndarray) -> np.ndarray:
+            shape = np.broadcast_shapes(np.shape(density), np.shape(speed_m_s))
+            return self._heating("stagnation", shape, density, speed_m_s,
+                                 nose_radius, self.material).q_total_w_cm2
 
-        glide = self.dynamics.fly(
+        label = self.labels["dynamics"]
+        glide = check_glide(label, call_plugin(
+            label, self.dynamics.fly,
             drag_polar=drag_polar, cl_max=float(np.max(cl)), mass_kg=mass,
             reference_area_m2=shape.reference_area_m2, altitude_m=h, density_kg_m3=rho,
             mu_m3_s2=self.scenario.mu_m3_s2, planet_radius_m=self.scenario.planet_radius_m,
             v_inf_minus_m_s=self.scenario.v_inf_minus_m_s,
             planet_speed_m_s=self.scenario.planet_speed_m_s,
             approach_angle_rad=math.radians(self.scenario.approach_angle_deg),
-            heating=heating_along if with_history else None)
+            heating=heating_along if with_history else None))
         if not glide.feasible:
-            return _infeasible_row(design, glide.infeasible_reason, glide.violation,
-                                   cl_required_max=glide.cl_required_max, **known), None
-        known.update(self.region_heating(shape, design, rho, speed, cl, glide.cl_required_max))
-        row = {name: float(design[name]) for name in DESIGN_VARIABLES}
+            return _infeasible_row(design, glide.infeasible_reason or "unflyable",
+                                   glide.violation, cl_required_max=glide.cl_required_max,
+                                   **known), None
+        known.update(self.region_heating(shape, rho, speed, cl, glide.cl_required_max))
+        row: dict[str, Any] = dict(design)
         row.update(known, v_s_plus_m_s=glide.v_s_plus_m_s, bending_deg=glide.bending_deg,
                    atmospheric_bending_deg=glide.atmospheric_bending_deg,
                    v_inf_plus_m_s=glide.v_inf_plus_m_s,
@@ -215,32 +343,46 @@ class DesignEvaluator:
                    violation=0.0)
         return row, glide.history if with_history else None
 
-    def region_heating(self, shape, design, rho: float, speed: float, cl: np.ndarray,
-                       cl_entry: float) -> dict:
+    def _heating(self, method: str, shape: tuple[int, ...], *args: Any) -> Any:
+        label = self.labels["heating"]
+        return check_heating(label, call_plugin(label, getattr(self.heating, method), *args),
+                             shape)
+
+    def region_heating(self, shape: Shape, rho: float, speed: float, cl: np.ndarray,
+                       cl_entry: float) -> dict[str, float]:
         """Leading-edge (Eqs. 8-10) and ventral-centerline (Eq. 10) heating at entry.
 
         The angle of attack is the one that gives the entry C_L; the leading edge is taken over
-        its panels (sweep from the mesh, x their streamwise distance from the nose); the
-        centerline value is at mid-length with the local incidence theta + alpha."""
+        its panels (sweep from the mesh, x their streamwise distance from the nose; NaN for a
+        body without leading-edge panels); the centerline value is at mid-length with the local
+        incidence (the shape's centerline incidence + alpha; NaN if it has none)."""
         alpha = float(np.interp(cl_entry, cl, self.alpha_rad))
         mesh = shape.mesh
+        assert mesh is not None  # a feasible shape has one (check_shape)
+        out = {"alpha_entry_deg": math.degrees(alpha), "q_leading_edge_max_w_cm2": math.nan,
+               "wall_temp_leading_edge_k": math.nan, "q_centerline_w_cm2": math.nan,
+               "wall_temp_centerline_k": math.nan}
         edge = mesh.region == LEADING_EDGE
-        x_edge = np.maximum(mesh.centroids[edge, 0], 1e-3)
-        edge_heat = self.heating.leading_edge(rho, speed, float(design["nose_radius_m"]),
-                                              np.radians(mesh.sweep_deg[edge]), x_edge, alpha,
-                                              self.material)
-        hottest = int(np.argmax(edge_heat.q_total_w_cm2))
-        x_mid = 0.5 * float(design["length_m"])
-        incidence = math.radians(float(design["theta_deg"])) + alpha
-        center = self.heating.centerline(rho, speed, x_mid, incidence, self.material)
-        return {"alpha_entry_deg": math.degrees(alpha),
-                "q_leading_edge_max_w_cm2": float(edge_heat.q_total_w_cm2[hottest]),
-                "wall_temp_leading_edge_k": float(edge_heat.wall_temperature_k[hottest]),
-                "q_centerline_w_cm2": float(center.q_total_w_cm2),
-                "wall_temp_centerline_k": float(center.wall_temperature_k)}
+        if np.any(edge):
+            x_edge = np.maximum(mesh.centroids[edge, 0], 1e-3)
+            edge_heat = self._heating("leading_edge", x_edge.shape, rho, speed,
+                                      float(shape.nose_radius_m),
+                                      np.radians(mesh.sweep_deg[edge]), x_edge, alpha,
+                                      self.material)
+            hottest = int(np.argmax(edge_heat.q_total_w_cm2))
+            out["q_leading_edge_max_w_cm2"] = float(edge_heat.q_total_w_cm2[hottest])
+            out["wall_temp_leading_edge_k"] = float(edge_heat.wall_temperature_k[hottest])
+        incidence = shape.centerline_incidence_rad + alpha
+        if math.isfinite(incidence):
+            x_mid = 0.5 * float(shape.length_m)
+            center = self._heating("centerline", (), rho, speed, x_mid, incidence,
+                                   self.material)
+            out["q_centerline_w_cm2"] = float(center.q_total_w_cm2)
+            out["wall_temp_centerline_k"] = float(center.wall_temperature_k)
+        return out
 
     def evaluate_many(self, designs: Sequence[Mapping[str, float]], workers: int = 1,
-                      progress: Callable[[int], None] | None = None) -> list[dict]:
+                      progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
         """Rows for many designs, in order; `workers` > 1 uses that many processes."""
         if workers <= 1 or len(designs) < 2:
             rows = []
@@ -249,16 +391,22 @@ class DesignEvaluator:
                 if progress is not None:
                     progress(1)
             return rows
-        context = multiprocessing.get_context("fork")
         chunk = max(1, len(designs) // (8 * workers))
-        with ProcessPoolExecutor(workers, mp_context=context, initializer=_set_worker,
-                                 initargs=(self,)) as pool:
+        with worker_pool(self, workers) as pool:
             rows = []
             for row in pool.map(_evaluate_in_worker, designs, chunksize=chunk):
                 rows.append(row)
                 if progress is not None:
                     progress(1)
             return rows
+
+
+def worker_pool(evaluator: DesignEvaluator, workers: int) -> ProcessPoolExecutor:
+    """The pool of worker processes of one batch, each with its copy of the evaluator, started
+    with the evaluator's multiprocessing start method (run.start_method)."""
+    context = multiprocessing.get_context(evaluator.start_method)
+    return ProcessPoolExecutor(workers, mp_context=context, initializer=_set_worker,
+                               initargs=(evaluator,))
 
 
 _WORKER_EVALUATOR: DesignEvaluator | None = None
@@ -271,5 +419,6 @@ def _set_worker(evaluator: DesignEvaluator) -> None:
     threadpoolctl.threadpool_limits(1)
 
 
-def _evaluate_in_worker(design: Mapping[str, float]) -> dict:
+def _evaluate_in_worker(design: Mapping[str, float]) -> dict[str, Any]:
+    assert _WORKER_EVALUATOR is not None, "worker used before its initializer ran"
     return _WORKER_EVALUATOR.evaluate(design)[0]

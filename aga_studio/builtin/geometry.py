@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
 from pydantic import Field
 
 from aga_studio.contracts import GeometryModel, PluginParams
 from aga_studio.errors import UserInputError
 from aga_studio.physics import waverider
-from aga_studio.physics.mesh import REGIONS, PanelMesh
+from aga_studio.physics.mesh import LOWER, REGIONS, PanelMesh
 from aga_studio.physics.mesh_io import MeshFileError, import_mesh, mesh_lawgs_objects
 
 
@@ -31,6 +33,8 @@ class PowerLawWaverider(GeometryModel):
 
     Params = PowerLawWaveriderParams
     summary = "Starkey-Lewis power-law waverider with blunted nose and leading edge (paper Eq. 3)"
+    design_variables = ("length_m", "width_m", "theta_deg", "delta_deg", "m", "n",
+                        "nose_radius_m")
 
     def build(self) -> waverider.WaveriderShape:
         p = self.params
@@ -46,6 +50,7 @@ class ImportedShape:
     """A body read from a file: always feasible; derived quantities from its closed mesh."""
 
     mesh: PanelMesh
+    nose_radius_m: float = math.nan  # a parameter of the body (the file does not say)
     feasible: bool = True
     infeasible_reason: str = ""
     violation: float = 0.0
@@ -70,6 +75,22 @@ class ImportedShape:
     def reference_area_m2(self) -> float:
         return self.mesh.planform_area_m2
 
+    @property
+    def length_m(self) -> float:
+        return float(np.ptp(self.mesh.vertices[:, 0]))
+
+    @property
+    def centerline_incidence_rad(self) -> float:
+        """Inclination to the x axis of the lower-surface panel nearest the ventral centerline
+        at mid-length (sin theta = -n_x of its outward normal); NaN without lower panels."""
+        lower = np.flatnonzero(self.mesh.region == LOWER)
+        if lower.size == 0:
+            return math.nan
+        x_mid = float(self.mesh.vertices[:, 0].min()) + 0.5 * self.length_m
+        centroids = self.mesh.centroids[lower]
+        nearest = lower[int(np.argmin((centroids[:, 0] - x_mid) ** 2 + centroids[:, 1] ** 2))]
+        return math.asin(min(max(-float(self.mesh.normals[nearest, 0]), -1.0), 1.0))
+
     def lawgs_objects(self) -> list:
         return mesh_lawgs_objects(self.mesh)
 
@@ -79,6 +100,9 @@ class MeshFileParams(PluginParams):
     region_map: dict[str, Literal[REGIONS]] | None = Field(  # type: ignore[valid-type]
         None, description="LaWGS object name -> region; unnamed objects and STL bodies are "
         "tagged by the normal-direction rule")
+    nose_radius_m: float | None = Field(
+        None, gt=0, description="nose and leading-edge radius for the heating correlations, m; "
+        "required by the coupled evaluation (mars_design, mars_pareto)")
 
 
 class MeshFileGeometry(GeometryModel):
@@ -98,4 +122,5 @@ class MeshFileGeometry(GeometryModel):
             raise UserInputError(f"{path}: cannot read mesh file ({error.strerror})") from None
 
     def build(self) -> ImportedShape:
-        return ImportedShape(self._mesh)
+        radius = self.params.nose_radius_m
+        return ImportedShape(self._mesh, math.nan if radius is None else radius)

@@ -27,7 +27,6 @@ class MopsoOptimizer(Optimizer):
 
     Params = MopsoParams
     summary = "constrained MOPSO: crowding-bounded archive, leaders from sparse regions"
-    state_files = ("mopso_state.npz",)
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> MOPSO:
         p = self.params
@@ -51,7 +50,6 @@ class Nsga2Optimizer(Optimizer):
 
     Params = Nsga2Params
     summary = "NSGA-II (optuna NSGAIISampler), ask-and-tell in batches, sqlite storage"
-    state_files = ("nsga2_state.npz", "optuna.db")
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> NSGA2:
         p = self.params

@@ -96,6 +96,11 @@ class WaveriderShape:
     #: with y-symmetry; ordered so that LaWGS panels (i,j),(i,j+1),(i+1,j+1),(i+1,j) face outward.
     patches: tuple[tuple[str, np.ndarray], ...] = field(default=(), repr=False)
 
+    @property
+    def centerline_incidence_rad(self) -> float:
+        """The ventral centerline's wedge angle theta, rad."""
+        return math.radians(self.theta_deg)
+
     def lawgs_objects(self):
         """LaWGS objects (right half, ISYML = 1) named by region, for mesh_io.write_lawgs."""
         from .mesh_io import LawgsObject

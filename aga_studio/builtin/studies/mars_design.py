@@ -1,144 +1,109 @@
-"""Study `mars_design`: the coupled evaluation of one design, or of a CSV of designs."""
+"""Study `mars_design`: the coupled evaluation of one design, or of a CSV of designs.
+
+The design is a point of the design problem (aga_studio.builtin.problem): the geometry's design
+variables (those not given keep the geometry block's values) and the altitude. Every design is a
+row of `designs`; one design that is infeasible still writes its row, then the run fails with its
+reason (exit 1).
+"""
 
 from __future__ import annotations
 
 import csv
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated
+from typing import Any
 
 import pandas as pd
-from pydantic import Field, model_validator
+from pydantic import Field
 from tqdm import tqdm
 
 from aga_studio.builtin.evaluation import (
-    DESIGN_VARIABLES,
-    GEOMETRY_VARIABLES,
-    AltitudeTableGrid,
-    DesignEvaluator,
-    Scenario,
+    EvaluationParams,
+    build_evaluator,
+    check_body_nose_radius,
 )
 from aga_studio.builtin.figures import save_figure
-from aga_studio.contracts import PluginParams, Study, StudyContext
-from aga_studio.errors import UserInputError
+from aga_studio.builtin.problem import DesignOutOfDomain, DesignProblem, check_altitudes
+from aga_studio.contracts import AtmosphereModel, GeometryModel, Planet, Plugin, Study, StudyContext
+from aga_studio.errors import RunFailed, UserInputError
 
 
-class DesignParams(PluginParams):
-    """The paper's design vector (section IV); the geometry plugin checks its own ranges."""
-
-    length_m: float = Field(gt=0)
-    width_m: float = Field(gt=0)
-    theta_deg: float = Field(gt=0, lt=90)
-    delta_deg: float = Field(gt=0, lt=90)
-    m: float = Field(gt=0, le=1)
-    n: float = Field(gt=0, le=1)
-    nose_radius_m: float = Field(gt=0)
-    altitude_m: float = Field(ge=0)
-
-
-class EvaluationParams(PluginParams):
-    """What every design evaluation needs besides the design (shared with mars_pareto)."""
-
-    v_inf_minus_m_s: float = Field(gt=0, description="hyperbolic excess speed before the flyby")
-    approach_angle_deg: float = Field(ge=0, le=180, description="angle between V_inf- and V_p")
-    heliocentric_speed_m_s: float = Field(gt=0, description="planet's heliocentric speed V_p")
-    vehicle_density_kg_m3: float = Field(80.0, gt=0, description="mass = volume x density")
-    alpha_deg: list[Annotated[float, Field(ge=-30, le=60)]] = Field(
-        default_factory=lambda: [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 13.0, 17.0, 22.0, 30.0],
-        min_length=4, description="angles of the polar: dense where (L/D)max lies, up to the "
-        "C_L that high altitudes need")
-    table_altitude_step_m: float = Field(250.0, gt=0, description="gas-table node spacing")
-
-    @model_validator(mode="after")
-    def _increasing_angles(self) -> EvaluationParams:
-        if any(b <= a for a, b in zip(self.alpha_deg, self.alpha_deg[1:], strict=False)):
-            raise ValueError("alpha_deg must increase")
-        return self
-
-
-def read_designs_csv(path: Path) -> list[dict[str, float]]:
-    """Designs from a CSV; errors name the file and line."""
+def read_designs_csv(path: Path, problem: DesignProblem) -> list[dict[str, float]]:
+    """Designs from a CSV with a column per design variable; errors name the file and line."""
     if not path.is_file():
         raise UserInputError(f"{path}: designs file not found")
     designs = []
-    with path.open(newline="") as handle:
-        reader = csv.DictReader(line for line in handle if not line.startswith("#"))
-        missing = [c for c in DESIGN_VARIABLES if c not in (reader.fieldnames or [])]
-        if missing:
-            raise UserInputError(f"{path}:1: missing columns {', '.join(missing)}; expected "
-                                 f"{', '.join(DESIGN_VARIABLES)}")
-        for number, row in enumerate(reader, start=2):
-            design = {}
-            for column in DESIGN_VARIABLES:
-                try:
-                    design[column] = float(row[column])
-                except (TypeError, ValueError):
-                    raise UserInputError(f"{path}:{number}: {column} is {row[column]!r}, "
-                                         "expected a number") from None
-            designs.append(design)
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            reader = csv.DictReader(line for line in handle if not line.startswith("#"))
+            missing = [c for c in problem.variables if c not in (reader.fieldnames or [])]
+            if missing:
+                raise UserInputError(f"{path}:1: missing columns {', '.join(missing)}; expected "
+                                     f"{', '.join(problem.variables)}")
+            for number, row in enumerate(reader, start=2):
+                design = {}
+                for column in problem.variables:
+                    try:
+                        design[column] = float(row[column])
+                    except (TypeError, ValueError):
+                        raise UserInputError(f"{path}:{number}: {column} is {row[column]!r}, "
+                                             "expected a number") from None
+                designs.append(design)
+    except UnicodeDecodeError as error:
+        raise UserInputError(f"{path}: not a UTF-8 text file ({error.reason} at byte "
+                             f"{error.start})") from None
     if not designs:
         raise UserInputError(f"{path}: no designs")
     return designs
 
 
 class MarsDesignParams(EvaluationParams):
-    designs_csv: str | None = Field(None, description="CSV with one design per row (columns "
-                                    "length_m ... altitude_m); else the design block")
-
-    @model_validator(mode="after")
-    def _readable_designs(self) -> MarsDesignParams:
-        if self.designs_csv is not None:  # bad files are bad input: found before the run starts
-            read_designs_csv(Path(self.designs_csv).expanduser())
-        return self
-
-
-def build_evaluator(context: StudyContext, params: EvaluationParams,
-                    altitudes_m: list[float]) -> DesignEvaluator:
-    """The evaluator of a run: models from the config, gas tables over the altitudes' span."""
-    planet = context.planet
-    scenario = Scenario(planet.mu_m3_s2, planet.radius_m, params.v_inf_minus_m_s,
-                        params.approach_angle_deg, params.heliocentric_speed_m_s,
-                        params.vehicle_density_kg_m3)
-    bar = tqdm(desc="gas tables", unit="condition",
-               disable=not context.validated.spec.run.progress, leave=False)
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
-
-    grid = AltitudeTableGrid.build(
-        context.load_model("gas"), context.atmosphere, scenario, min(altitudes_m),
-        max(altitudes_m), params.table_altitude_step_m, context.cache_dir, progress=progress)
-    bar.close()
-    geometry = context.load_model("geometry")
-    geometry_options = {k: v for k, v in geometry.params.model_dump().items()
-                        if k not in GEOMETRY_VARIABLES}
-    return DesignEvaluator(
-        geometry_cls=type(geometry), geometry_options=geometry_options,
-        aerodynamics=context.load_model("aerodynamics"), heating=context.load_model("heating"),
-        dynamics=context.load_model("dynamics"), atmosphere=context.atmosphere,
-        material=context.validated.spec.material, scenario=scenario, grid=grid,
-        alpha_deg=params.alpha_deg)
+    designs_csv: str | None = Field(None, description="CSV with one design per row (a column "
+                                    "per design variable); else the design block")
 
 
 class MarsDesignStudy(Study):
     Params = MarsDesignParams
-    DesignParams = DesignParams
     summary = "coupled evaluation of designs: V_s+, bending, (L/D)max, stagnation heating, mass"
     tables = ("designs", "glide_history")
+    takes_design = True
+
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        geometry, atmosphere = models.get("geometry"), models.get("atmosphere")
+        if not isinstance(geometry, GeometryModel) or not isinstance(atmosphere,
+                                                                     AtmosphereModel):
+            raise ValueError("geometry: mars_design needs a geometry and an atmosphere model")
+        problem = DesignProblem.of(geometry)
+        check_body_nose_radius(problem)
+        if self.params.designs_csv is not None:  # bad files are found before the run starts
+            read_designs_csv(Path(self.params.designs_csv).expanduser(), problem)
+            return
+        if not design:
+            raise ValueError("design: give a design block (design.altitude_m=... and the "
+                             f"geometry's design variables {', '.join(problem.variables)}) or "
+                             "study.designs_csv=FILE")
+        point = problem.complete(design)
+        try:
+            problem.shape_model(point)
+        except DesignOutOfDomain as error:
+            raise ValueError(f"design.{error}") from None
+        check_altitudes(atmosphere, planet, point["altitude_m"], point["altitude_m"],
+                        "design.altitude_m")
 
     def run(self, context: StudyContext) -> None:
         p = self.params
+        geometry = context.load_model("geometry")
+        assert isinstance(geometry, GeometryModel)
+        problem = DesignProblem.of(geometry)
         if p.designs_csv is not None:
-            designs = read_designs_csv(Path(p.designs_csv).expanduser())
-        elif context.config.get("design"):
-            designs = [DesignParams(**context.config["design"]).model_dump()]
+            designs = read_designs_csv(Path(p.designs_csv).expanduser(), problem)
         else:
-            raise UserInputError("design: give a design block (design.length_m=...) or "
-                                 "study.designs_csv=FILE")
+            designs = [problem.complete(context.config.get("design") or {})]
         evaluator = build_evaluator(context, p, [d["altitude_m"] for d in designs])
         rows, histories = [], []
         progress = tqdm(total=len(designs), desc="designs", unit="design",
-                        disable=not context.validated.spec.run.progress)
+                        disable=not context.run_options.progress)
         for index, design in enumerate(designs):
             row, history = evaluator.evaluate(design, with_history=True)
             rows.append({"design_index": index, **row})
@@ -150,12 +115,15 @@ class MarsDesignStudy(Study):
             progress.update(1)
         progress.close()
         context.write_table("designs", pd.DataFrame(rows))
-        history = (pd.concat(histories, ignore_index=True) if histories else pd.DataFrame(
+        history_table = (pd.concat(histories, ignore_index=True) if histories else pd.DataFrame(
             columns=["design_index", "time_s", "arc_angle_deg", "speed_m_s", "cl", "cd",
                      "q_stag_w_cm2"], dtype=float))
-        context.write_table("glide_history", history)
+        context.write_table("glide_history", history_table)
         if histories:
-            self._figure(history, context)
+            self._figure(history_table, context)
+        if p.designs_csv is None and not rows[0]["feasible"]:
+            raise RunFailed(f"the design is infeasible: {rows[0]['infeasible_reason']} (its row "
+                            "is in designs.parquet)")
 
     @staticmethod
     def _figure(history: pd.DataFrame, context: StudyContext) -> None:

@@ -7,6 +7,8 @@ at the glide's entry speed.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 import pandas as pd
 from pydantic import Field
@@ -14,7 +16,14 @@ from pydantic import Field
 from aga_studio.builtin.figures import save_figure
 from aga_studio.builtin.studies.aero_polar import polar_summary
 from aga_studio.builtin.studies.common import condition_tables, flight_condition
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.contracts import (
+    AerodynamicsModel,
+    GeometryModel,
+    HeatingModel,
+    PluginParams,
+    Study,
+    StudyContext,
+)
 from aga_studio.errors import RunFailed
 
 SERIES = {  # series name -> (varied parameter, figure title as in the paper)
@@ -41,31 +50,39 @@ class MarsParametricStudy(Study):
     summary = "paper section III: L/D vs alpha for altitude, length and bluntness; Table 1 trends"
     tables = ("parametric_polar", "parametric_summary")
 
-    def _cases(self, base: dict):
+    def _cases(self) -> Iterator[tuple[str, dict[str, float], float]]:
+        """(series, design variables changed from the geometry block, altitude) of each case."""
         p = self.params
         for h in p.altitudes_m:
-            yield "altitude", {**base}, h
+            yield "altitude", {}, h
         for length in p.lengths_m:
-            yield "length", {**base, "length_m": length}, p.altitude_m
+            yield "length", {"length_m": length}, p.altitude_m
         for radius in p.nose_radii_m:
-            yield "nose_radius", {**base, "nose_radius_m": radius}, p.altitude_m
+            yield "nose_radius", {"nose_radius_m": radius}, p.altitude_m
 
     def run(self, context: StudyContext) -> None:
         p = self.params
-        geometry_block = dict(context.config["geometry"])
-        geometry_cls = type(context.load_model("geometry"))
-        base = {k: v for k, v in geometry_block.items() if k != "plugin"}
+        geometry = context.load_model("geometry")
+        assert isinstance(geometry, GeometryModel)
         aero = context.load_model("aerodynamics")
+        assert isinstance(aero, AerodynamicsModel)
         heating = context.load_model("heating")
-        material = context.validated.spec.material
+        assert isinstance(heating, HeatingModel)
+        material = context.material
         n = int(round((p.alpha_max_deg - p.alpha_min_deg) / p.alpha_step_deg))
         alpha_deg = p.alpha_min_deg + p.alpha_step_deg * np.arange(n + 1)
         polars, summaries = [], []
-        for series, params, altitude in self._cases(base):
-            shape = geometry_cls(geometry_cls.Params(**params)).build()
+        for series, changes, altitude in self._cases():
+            try:
+                case_geometry = geometry.with_design(**changes)
+            except ValueError as error:
+                raise RunFailed(f"{series} case {changes}: {' '.join(str(error).split())}"
+                                ) from None
+            shape = case_geometry.build()
+            params = case_geometry.params.model_dump()
             if not shape.feasible:
-                raise RunFailed(f"{series} case {params} is infeasible: "
-                                 f"{shape.infeasible_reason}")
+                raise RunFailed(f"{series} case {changes or params} is infeasible: "
+                                f"{shape.infeasible_reason}")
             condition = flight_condition(context, altitude, p.v_inf_m_s)
             flow = condition_tables(context, condition)
             coefficients = aero.polar(shape.mesh, flow, np.radians(alpha_deg),

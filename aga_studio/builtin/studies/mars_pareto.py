@@ -11,7 +11,9 @@ from __future__ import annotations
 import math
 import shutil
 import time
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -19,10 +21,24 @@ from pydantic import Field, model_validator
 from tqdm import tqdm
 
 from aga_studio.builtin.atmosphere import resolve_data_path
-from aga_studio.builtin.evaluation import DESIGN_VARIABLES
+from aga_studio.builtin.evaluation import (
+    DesignEvaluator,
+    EvaluationParams,
+    build_evaluator,
+    check_body_nose_radius,
+)
 from aga_studio.builtin.figures import save_figure, three_views
-from aga_studio.builtin.studies.mars_design import EvaluationParams, build_evaluator
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.builtin.problem import DesignProblem, check_altitudes
+from aga_studio.contracts import (
+    AtmosphereModel,
+    GeometryModel,
+    Optimizer,
+    Planet,
+    Plugin,
+    PluginParams,
+    Study,
+    StudyContext,
+)
 from aga_studio.optim import metrics
 from aga_studio.optim.state import load_state, save_state
 
@@ -35,7 +51,9 @@ class PaperSolution(PluginParams):
 
 
 class MarsParetoParams(EvaluationParams):
-    bounds: dict[str, tuple[float, float]] = Field(description="design bounds (paper IV)")
+    bounds: dict[str, tuple[float, float]] = Field(
+        description="bounds of every design variable of the geometry, and of altitude_m (paper "
+        "IV); checked against the geometry's design problem before the run")
     iterations: int = Field(ge=1, le=100000, description="swarm iterations / generations")
     hypervolume_reference: PaperSolution = Field(
         description="reference point: the worst V_s+ and q that still count")
@@ -45,19 +63,26 @@ class MarsParetoParams(EvaluationParams):
     paper: dict[str, PaperSolution] = Field(description="Table 2 points shown on the figure")
 
     @model_validator(mode="after")
-    def _bounds(self) -> MarsParetoParams:
-        missing = [name for name in DESIGN_VARIABLES if name not in self.bounds]
-        extra = [name for name in self.bounds if name not in DESIGN_VARIABLES]
-        if missing or extra:
-            raise ValueError(f"bounds must name exactly {', '.join(DESIGN_VARIABLES)} "
-                             f"(missing {missing}, unknown {extra})")
-        for name, (low, high) in self.bounds.items():
-            if not low < high:
-                raise ValueError(f"bounds.{name}: lower {low} must be below upper {high}")
+    def _reference_front_exists(self) -> MarsParetoParams:
         if self.reference_front_csv is not None and not resolve_data_path(
                 self.reference_front_csv).is_file():
             raise ValueError(f"reference_front_csv: no file {self.reference_front_csv!r}")
         return self
+
+
+def check_design_bounds(models: Mapping[str, Plugin], planet: Planet,
+                        bounds: Mapping[str, tuple[float, float]], key: str) -> DesignProblem:
+    """The design problem of the configured geometry, after checking that `bounds` names its
+    variables and that the altitude bounds lie where the atmosphere serves them."""
+    geometry, atmosphere = models.get("geometry"), models.get("atmosphere")
+    if not isinstance(geometry, GeometryModel) or not isinstance(atmosphere, AtmosphereModel):
+        raise ValueError("geometry: the study needs a geometry and an atmosphere model")
+    problem = DesignProblem.of(geometry)
+    lower, upper = problem.bounds(bounds, key)
+    altitude = problem.variables.index("altitude_m")
+    check_altitudes(atmosphere, planet, lower[altitude], upper[altitude], f"{key}.altitude_m")
+    check_body_nose_radius(problem)
+    return problem
 
 
 def _objectives(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
@@ -74,13 +99,19 @@ class MarsParetoStudy(Study):
     summary = "Pareto front of V_s+ against stagnation heating (paper Fig. 7, Table 2, Fig. 8)"
     tables = ("pareto", "selected", "history", "comparison")
 
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        check_design_bounds(models, planet, self.params.bounds, "study.bounds")
+
     def run(self, context: StudyContext) -> None:
         p = self.params
-        run = context.validated.spec.run
-        lower = np.array([p.bounds[name][0] for name in DESIGN_VARIABLES])
-        upper = np.array([p.bounds[name][1] for name in DESIGN_VARIABLES])
-        evaluator = build_evaluator(context, p, [lower[-1], upper[-1]])
+        run = context.run_options
+        evaluator = build_evaluator(context, p, [p.bounds["altitude_m"][0],
+                                                 p.bounds["altitude_m"][1]])
+        problem = evaluator.problem
+        lower, upper = problem.bounds(p.bounds)
         plugin = context.load_model("optimizer")
+        assert isinstance(plugin, Optimizer)
         state_dir = context.run_dir / "optimizer_state"
         if not run.resume and state_dir.exists():
             shutil.rmtree(state_dir)  # a fresh run never continues an old state by accident
@@ -99,7 +130,7 @@ class MarsParetoStudy(Study):
         reference_front = _reference_front(p.reference_front_csv)
 
         def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            designs = [dict(zip(DESIGN_VARIABLES, map(float, x), strict=True)) for x in X]
+            designs = [problem.point(x) for x in X]
             return _objectives(evaluator.evaluate_many(designs, workers=run.workers))
 
         bar = tqdm(total=p.iterations, initial=engine.iteration, desc="mars_pareto",
@@ -128,11 +159,12 @@ class MarsParetoStudy(Study):
         context.write_table("history", pd.DataFrame(history))
         self._write_front(context, evaluator, engine, elapsed)
 
-    def _write_front(self, context: StudyContext, evaluator, engine, elapsed: float) -> None:
+    def _write_front(self, context: StudyContext, evaluator: DesignEvaluator, engine: Any,
+                     elapsed: float) -> None:
         p = self.params
         X, _ = engine.front()
-        rows = evaluator.evaluate_many([dict(zip(DESIGN_VARIABLES, map(float, x), strict=True))
-                                        for x in X], workers=context.validated.spec.run.workers)
+        rows = evaluator.evaluate_many([evaluator.problem.point(x) for x in X],
+                                       workers=context.run_options.workers)
         pareto = pd.DataFrame(rows).sort_values("q_stag_w_cm2", ignore_index=True)
         context.write_table("pareto", pareto)
         knee = metrics.knee_point(np.column_stack([-pareto.v_s_plus_m_s, pareto.q_stag_w_cm2]))
@@ -147,9 +179,8 @@ class MarsParetoStudy(Study):
                       engine.n_evaluations, elapsed)
         meshes = []
         for _, row in selected.iterrows():
-            shape = evaluator.geometry_cls(evaluator.geometry_cls.Params(**{
-                **evaluator.geometry_options, **{k: row[k] for k in DESIGN_VARIABLES[:-1]}}
-            )).build()
+            shape = evaluator.shape({name: row[name] for name in evaluator.problem.variables})
+            assert shape.mesh is not None  # a front design is feasible
             meshes.append((f"{row.label} (q = {row.q_stag_w_cm2:.0f} W/cm², V_s+ = "
                            f"{row.v_s_plus_m_s:.0f} m/s)", shape.mesh))
         three_views(meshes, context.run_dir / "shapes.png")

@@ -337,15 +337,11 @@ def _coefficients(alpha, pressure, friction, s_ref, c_ref, r_ref) -> AeroCoeffic
     cd_f = (cx_f * ca + cz_f * sa) * inv_s
     cl_f = (cz_f * ca - cx_f * sa) * inv_s
     cm_f = my_f * (inv_s / c_ref)
-    cl, cd = cl_p + cl_f, cd_p + cd_f
-    with np.errstate(divide="ignore", invalid="ignore"):
-        l_over_d = cl / cd
     return AeroCoefficients(
         alpha_rad=alpha,
-        cl=cl,
-        cd=cd,
+        cl=cl_p + cl_f,
+        cd=cd_p + cd_f,
         cm=cm_p + cm_f,
-        l_over_d=l_over_d,
         cl_pressure=cl_p,
         cd_pressure=cd_p,
         cm_pressure=cm_p,

@@ -13,45 +13,49 @@ import numpy as np
 class AeroCoefficients:
     """Force and moment coefficients over the angles of attack; every array has shape (A,).
 
-    C_L, C_D on ``reference_area_m2``; C_m on that area and ``reference_length_m``, about
-    ``moment_reference_m`` (body frame, m), positive nose up. ``*_pressure`` and ``*_friction``
-    are the two parts; the totals are their sums. l_over_d = cl / cd.
+    Required: ``alpha_rad`` and the totals ``cl``, ``cd`` on ``reference_area_m2`` (the only
+    fields the coupled evaluation reads). Optional (None when a model does not compute them):
+    ``cm`` on that area and ``reference_length_m`` about ``moment_reference_m`` (body frame, m),
+    positive nose up, and the pressure and friction parts ``*_pressure``, ``*_friction``, whose
+    sums are the totals. ``l_over_d`` = cl / cd.
     """
 
     alpha_rad: np.ndarray
     cl: np.ndarray
     cd: np.ndarray
-    cm: np.ndarray
-    l_over_d: np.ndarray
-    cl_pressure: np.ndarray
-    cd_pressure: np.ndarray
-    cm_pressure: np.ndarray
-    cl_friction: np.ndarray
-    cd_friction: np.ndarray
-    cm_friction: np.ndarray
-    reference_area_m2: float
-    reference_length_m: float
-    moment_reference_m: tuple[float, float, float]
+    cm: np.ndarray | None = None
+    cl_pressure: np.ndarray | None = None
+    cd_pressure: np.ndarray | None = None
+    cm_pressure: np.ndarray | None = None
+    cl_friction: np.ndarray | None = None
+    cd_friction: np.ndarray | None = None
+    cm_friction: np.ndarray | None = None
+    reference_area_m2: float | None = None
+    reference_length_m: float | None = None
+    moment_reference_m: tuple[float, float, float] | None = None
 
     @property
     def alpha_deg(self) -> np.ndarray:
         return np.degrees(self.alpha_rad)
 
+    @property
+    def l_over_d(self) -> np.ndarray:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.asarray(self.cl) / np.asarray(self.cd)
+
     def columns(self) -> dict[str, np.ndarray]:
-        """Arrays by name (alpha_deg, cl, cd, cm, l_over_d and the pressure/friction parts)."""
-        return {
-            "alpha_deg": self.alpha_deg,
-            "cl": self.cl,
-            "cd": self.cd,
-            "cm": self.cm,
-            "l_over_d": self.l_over_d,
-            "cl_pressure": self.cl_pressure,
-            "cd_pressure": self.cd_pressure,
-            "cm_pressure": self.cm_pressure,
-            "cl_friction": self.cl_friction,
-            "cd_friction": self.cd_friction,
-            "cm_friction": self.cm_friction,
-        }
+        """Arrays by name: alpha_deg, cl, cd, l_over_d and those optional ones that are given
+        (cm and the pressure/friction parts)."""
+        out = {"alpha_deg": self.alpha_deg, "cl": self.cl, "cd": self.cd}
+        if self.cm is not None:
+            out["cm"] = self.cm
+        out["l_over_d"] = self.l_over_d
+        for name in ("cl_pressure", "cd_pressure", "cm_pressure", "cl_friction", "cd_friction",
+                     "cm_friction"):
+            value = getattr(self, name)
+            if value is not None:
+                out[name] = value
+        return out
 
 
 @dataclass(frozen=True)
