@@ -17,19 +17,32 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, Protocol, Self
+from typing import Annotated, Any, ClassVar, Protocol, Self
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from aga_studio.optim.state import Optimizer as BatchOptimizer
 from aga_studio.physics.aerodynamics import AeroCoefficients
-from aga_studio.physics.atmosphere import AtmosphereState
+from aga_studio.physics.atmosphere import (
+    MOLAR_MASS_KG_MOL,
+    AtmosphereState,
+    normalized_composition,
+    specific_gas_constant_j_kg_k,
+)
 from aga_studio.physics.gas.tables import FlowTables
-from aga_studio.physics.glide import GlideResult
+from aga_studio.physics.glide import GlideHistory, GlideResult
 from aga_studio.physics.heating import HeatingResult
-from aga_studio.physics.mesh import PanelMesh
+from aga_studio.physics.mesh import REGIONS, PanelMesh
+
+#: everything a plugin author needs: the contracts, their parameter base and the result types
+__all__ = ["AeroCoefficients", "AerodynamicsModel", "AtmosphereModel", "AtmosphereState",
+           "BatchOptimizer", "Composition", "DynamicsModel", "FlightCondition", "FlowTables",
+           "GasModel", "GeometryModel", "GlideHistory", "GlideResult", "HeatingModel",
+           "HeatingResult", "KIND_CONTRACTS", "Material", "MixtureAtmosphere", "Optimizer",
+           "PanelMesh", "Planet", "Plugin", "PluginParams", "REGIONS", "RunOptions", "Shape",
+           "Study", "StudyContext"]
 
 
 class PluginParams(BaseModel):
@@ -71,6 +84,37 @@ class AtmosphereModel(Plugin):
         Altitudes (m above the planet's reference radius) outside the model's range raise
         ValueError naming the altitude and the range.
         """
+
+
+def _check_composition(value: dict[str, float]) -> dict[str, float]:
+    unknown = sorted(set(value) - set(MOLAR_MASS_KG_MOL))
+    if unknown:
+        known = ", ".join(sorted(MOLAR_MASS_KG_MOL))
+        raise ValueError(f"unknown species {unknown}; known: {known}")
+    total = sum(value.values())
+    # Published mixtures round to a sum slightly below one (Mars: 0.996); more is a typo.
+    if not 0.99 <= total <= 1.01:
+        raise ValueError(f"mole fractions must sum to 1 within 0.01, they sum to {total:.4f}")
+    return normalized_composition(value)
+
+
+#: a Params field type for species mole fractions (known species, normalized to sum to 1)
+Composition = Annotated[dict[str, Annotated[float, Field(gt=0, le=1)]],
+                        AfterValidator(_check_composition)]
+
+
+class MixtureAtmosphere(AtmosphereModel):
+    """An atmosphere whose Params have a ``composition_mole_fraction: Composition`` field: the
+    composition and R follow from it; subclasses implement state()."""
+
+    @property
+    def composition_mole_fraction(self) -> Mapping[str, float]:
+        return self.params.composition_mole_fraction  # type: ignore[attr-defined, no-any-return]
+
+    @property
+    def gas_constant_j_kg_k(self) -> float:
+        return specific_gas_constant_j_kg_k(
+            self.params.composition_mole_fraction)  # type: ignore[attr-defined]
 
 
 class Shape(Protocol):

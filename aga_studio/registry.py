@@ -7,6 +7,7 @@ selects it.
 
 from __future__ import annotations
 
+import importlib.machinery
 import importlib.metadata as metadata
 import importlib.util
 from dataclasses import dataclass
@@ -109,7 +110,9 @@ def plugin_class(kind: str, name: str, key: str | None = None) -> type[Plugin]:
         raise UserInputError(f"{where}unknown {kind} plugin {name!r}; available: {allowed}")
     loaded = _load(kind, name)
     if isinstance(loaded, str):
-        raise UserInputError(f"{where}{kind} plugin {name!r} cannot be used: {loaded}")
+        owners = sorted({_distribution(ep)[0] for ep in _entry_points(kind) if ep.name == name})
+        raise UserInputError(f"{where}{kind} plugin {name!r} (from distribution "
+                             f"{', '.join(owners)}) cannot be loaded: {loaded}")
     return loaded
 
 
@@ -164,13 +167,27 @@ def core_config_dir() -> Path:
     raise RuntimeError(f"aga-studio's configs are missing: neither {packaged} nor {checkout}")
 
 
+def _package_directory(module: str) -> Path | None:
+    """The directory of package `module`, found without importing it (nor its parents), so that
+    a distribution's configs stay listed and selectable when its code fails to import."""
+    locations: list[str] | None = None
+    spec = None
+    for depth in range(1, module.count(".") + 2):
+        spec = importlib.machinery.PathFinder.find_spec(".".join(module.split(".")[:depth]),
+                                                        locations)
+        if spec is None or not spec.submodule_search_locations:
+            return None
+        locations = list(spec.submodule_search_locations)
+    return Path(locations[0]) if locations else None
+
+
 def _config_package_error(module: str) -> str:
-    """'' when `module` is an importable package directory Hydra can read configs from."""
+    """'' when `module` is a package directory Hydra can read configs from."""
     try:
-        spec = importlib.util.find_spec(module)
+        found = _package_directory(module)
     except Exception as error:  # a broken distribution must not break the search path
         return _one_line(error)
-    if spec is None or not spec.submodule_search_locations:
+    if found is None or not found.is_dir():
         return f"no package {module!r} to read config files from"
     return ""
 
@@ -186,6 +203,12 @@ def config_contributions() -> list[PluginInfo]:
 
 
 def plugin_config_search_paths() -> list[str]:
-    """Hydra search-path entries contributed by installed distributions (pkg://module); unusable
-    ones are left out (and listed with their error by `aga-studio plugins`)."""
-    return [f"pkg://{row.target}" for row in config_contributions() if not row.error]
+    """Hydra search-path entries contributed by installed distributions (file://DIR of each
+    config package, found without importing it); unusable ones are left out (and listed with
+    their error by `aga-studio plugins`)."""
+    paths = []
+    for row in config_contributions():
+        directory = None if row.error else _package_directory(row.target)
+        if directory is not None:
+            paths.append(f"file://{directory}")
+    return paths

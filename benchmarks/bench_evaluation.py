@@ -64,9 +64,7 @@ def main() -> None:
         alphas = evaluator.alpha_rad
         for alpha in alphas:  # one angle at a time: what a straightforward driver would do
             evaluator.alpha_rad = np.array([alpha])
-            shape = evaluator.geometry_cls(evaluator.geometry_cls.Params(
-                **{**evaluator.geometry_options, **{k: design[k] for k in BOUNDS
-                                                     if k != "altitude_m"}})).build()
+            shape = evaluator.problem.shape_model(design).build()
             evaluator.aerodynamics.polar(shape.mesh, evaluator.grid.nearest(design["altitude_m"]),
                                          evaluator.alpha_rad)
         evaluator.alpha_rad = alphas

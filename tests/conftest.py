@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import site
 import subprocess
 import sys
+import sysconfig
 import venv
 from pathlib import Path
 
@@ -23,17 +25,33 @@ def run_cli(*args: str, cwd: Path, python: str = sys.executable,
 
 
 def make_venv(path: Path) -> Path:
-    """A scratch environment that sees this environment's packages; returns its python."""
-    venv.EnvBuilder(system_site_packages=True, with_pip=False).create(path)
-    return path / "bin" / "python"
+    """A scratch environment layered on the one running the tests; returns its python.
+
+    Not `system_site_packages`: that exposes the *base* interpreter's site-packages, which is not
+    this environment when the tests run in a venv. Instead a .pth file adds this environment's
+    own site directories (processing their .pth files, editable installs included) after the
+    scratch environment's, so what is installed there comes first."""
+    venv.EnvBuilder(system_site_packages=False, with_pip=False).create(path)
+    python = path / "bin" / "python"
+    scratch = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()"
+                              "['purelib'])"], capture_output=True, text=True, check=True)
+    ours = [p for p in dict.fromkeys([sysconfig.get_paths()["purelib"],
+                                      sysconfig.get_paths()["platlib"], *site.getsitepackages()])
+            if Path(p).is_dir()]
+    lines = [f"import site; site.addsitedir({p!r})" for p in ours]
+    (Path(scratch.stdout.strip()) / "_outer_environment.pth").write_text("\n".join(lines) + "\n")
+    return python
 
 
 def pip_install(python: Path, *targets: str) -> None:
     """A real `pip install` into the environment of `python` (no network: build backends and
-    dependencies come from this environment)."""
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
-                    "--no-deps", "--no-build-isolation", *targets], check=True,
-                   capture_output=True, text=True, timeout=300)
+    dependencies come from this environment); a failure shows pip's own error output."""
+    result = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install",
+                             "--quiet", "--no-deps", "--no-build-isolation", *targets],
+                            capture_output=True, text=True, timeout=300)
+    if result.returncode != 0:
+        pytest.fail(f"pip install {' '.join(targets)} failed (exit {result.returncode}):\n"
+                    f"{result.stderr}{result.stdout}", pytrace=False)
 
 
 def icosphere(subdivisions: int) -> tuple[np.ndarray, np.ndarray]:

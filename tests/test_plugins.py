@@ -65,8 +65,24 @@ def test_broken_plugin_is_harmless_until_selected(plugin_env, workdir):
     chosen = run_cli("run", "+study=mars_gravity_assist", "atmosphere.plugin=broken",
                      "hydra.run.dir=bad", cwd=workdir, python=str(plugin_env))
     assert chosen.returncode == 2
-    assert "atmosphere plugin 'broken' cannot be used: ModuleNotFoundError" in chosen.stderr
+    assert ("atmosphere plugin 'broken' (from distribution aga-studio-broken-plugin) cannot be "
+            "loaded: ModuleNotFoundError") in chosen.stderr
     assert "Traceback" not in chosen.stderr and not (workdir / "bad").exists()
+
+
+def test_a_plugin_that_cannot_be_imported_is_never_unknown(plugin_env, workdir):
+    """Its config package sits inside the package that fails to import: the config is still
+    listed and selecting it names the plugin, its distribution and the import error."""
+    listed = run_cli("plugins", cwd=workdir, python=str(plugin_env)).stdout
+    assert "aga-studio-broken-inside" in listed
+    chosen = run_cli("run", "+study=aero_polar", "aerodynamics=broken_inside",
+                     "hydra.run.dir=bad", cwd=workdir, python=str(plugin_env))
+    assert chosen.returncode == 2, chosen.stderr
+    line = chosen.stderr.strip()
+    assert "unknown" not in line and "Traceback" not in line and len(line.splitlines()) == 1
+    assert ("aerodynamics plugin 'broken_inside' (from distribution aga-studio-broken-plugin) "
+            "cannot be loaded: ModuleNotFoundError") in line
+    assert "a_dependency_that_is_not_installed" in line and not (workdir / "bad").exists()
 
 
 def test_the_plugin_distribution_passes_its_own_tests(plugin_env):

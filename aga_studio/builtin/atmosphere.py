@@ -4,55 +4,22 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Mapping
 from functools import cached_property
 from pathlib import Path
-from typing import Annotated
 
 import numpy as np
-from pydantic import AfterValidator, Field
+from pydantic import Field
 
-from aga_studio.contracts import AtmosphereModel, PluginParams
+from aga_studio.contracts import Composition, MixtureAtmosphere, PluginParams
 from aga_studio.errors import UserInputError
 from aga_studio.physics.atmosphere import (
-    MOLAR_MASS_KG_MOL,
     AtmosphereState,
     ExponentialAtmosphere,
     TabulatedAtmosphere,
-    normalized_composition,
-    specific_gas_constant_j_kg_k,
 )
 
 BUILTIN_DATA_DIR = Path(__file__).resolve().parent.parent / "data"
 BUILTIN_PREFIX = "builtin:"
-
-
-def _check_composition(value: dict[str, float]) -> dict[str, float]:
-    unknown = sorted(set(value) - set(MOLAR_MASS_KG_MOL))
-    if unknown:
-        known = ", ".join(sorted(MOLAR_MASS_KG_MOL))
-        raise ValueError(f"unknown species {unknown}; known: {known}")
-    total = sum(value.values())
-    # Published mixtures round to a sum slightly below one (Mars: 0.996); more is a typo.
-    if not 0.99 <= total <= 1.01:
-        raise ValueError(f"mole fractions must sum to 1 within 0.01, they sum to {total:.4f}")
-    return normalized_composition(value)
-
-
-Composition = Annotated[dict[str, Annotated[float, Field(gt=0, le=1)]],
-                        AfterValidator(_check_composition)]
-
-
-class MixtureAtmosphere(AtmosphereModel):
-    """An atmosphere whose parameters name its composition: R follows from the mixture."""
-
-    @property
-    def composition_mole_fraction(self) -> Mapping[str, float]:
-        return self.params.composition_mole_fraction
-
-    @property
-    def gas_constant_j_kg_k(self) -> float:
-        return specific_gas_constant_j_kg_k(self.params.composition_mole_fraction)
 
 
 class ExponentialParams(PluginParams):

@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field
 
-from aga_studio.builtin.atmosphere import Composition, MixtureAtmosphere
-from aga_studio.contracts import PluginParams
-from aga_studio.physics.atmosphere import AtmosphereState
+from aga_studio.contracts import AtmosphereState, Composition, MixtureAtmosphere, PluginParams
 
 #: altitude (m) where the fit switches from its lower to its upper temperature line
 LAYER_BOUNDARY_M = 7000.0
