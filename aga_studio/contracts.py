@@ -121,8 +121,9 @@ class Shape(Protocol):
     """A built vehicle: feasibility first, then the mesh and derived quantities.
 
     When ``feasible`` is False only the first three attributes are read. When it is True,
-    aga-studio checks on receipt that ``mesh`` has panels and that the numbers are finite, the
-    areas, volume, length and nose radius > 0.
+    aga-studio checks on receipt that ``mesh`` has panels and that volume, reference area and
+    length are finite and > 0; the coupled evaluation also needs a nose radius > 0 (a design with
+    a sharp nose is infeasible there: its stagnation heating is unbounded).
     """
 
     feasible: bool
@@ -135,7 +136,7 @@ class Shape(Protocol):
     base_area_m2: float  # area of the base (region "base")
     reference_area_m2: float  # S of C_L and C_D (the paper's S_p = w l / (n + 1) for its body)
     length_m: float  # x extent, nose to base
-    nose_radius_m: float  # of the stagnation point and the leading edge (heating), m
+    nose_radius_m: float  # of the stagnation point and the leading edge (heating), m; 0: sharp
 
     @property
     def centerline_incidence_rad(self) -> float:
@@ -144,7 +145,8 @@ class Shape(Protocol):
         ...
 
     def lawgs_objects(self) -> list[Any]:
-        """The shape as LaWGS objects (aga_studio.physics.mesh_io.LawgsObject) for its files."""
+        """The shape as LaWGS objects (aga_studio.physics.mesh_io.LawgsObject) for its files;
+        [] lets aga-studio write the LaWGS file from the mesh's triangles."""
         ...
 
 

@@ -1,7 +1,8 @@
 # @package _global_
 # Coupled evaluation of one design (or a CSV of designs with study.designs_csv=FILE):
-#   aga-studio run +study=mars_design design.length_m=20 design.width_m=4.15 design.theta_deg=5 \
-#     design.delta_deg=6 design.m=0.5 design.n=0.7 design.nose_radius_m=0.1 design.altitude_m=30000
+#   aga-studio run +study=mars_design geometry.length_m=20 geometry.width_m=4.15 \
+#     geometry.theta_deg=5 geometry.delta_deg=6 geometry.m=0.5 geometry.n=0.7 \
+#     geometry.nose_radius_m=0.1 design.altitude_m=30000
 defaults:
   - /geometry@_global_.geometry: power_law_waverider
   - /gas@_global_.gas: cea_equilibrium
@@ -21,12 +22,9 @@ study:
   table_altitude_step_m: 250.0
   designs_csv: null
 
-design:       # Table 2 solution 1's l, w, r_n, h; theta, delta, m, n not printed by the paper
-  length_m: 20.0
-  width_m: 4.1509
-  theta_deg: 5.0
-  delta_deg: 6.0
-  m: 0.5
-  n: 0.7
-  nose_radius_m: 0.10
-  altitude_m: 30000.0
+# The design: the geometry's design variables (set in the geometry block: geometry.length_m=...,
+# or here with +design.NAME=VALUE) and the flight variables. The default geometry is the
+# power-law waverider with Table 2 solution 1's l, w and r_n (configs/geometry); any geometry
+# works, e.g. geometry=mesh_file geometry.path=body.stl geometry.nose_radius_m=0.1.
+design:
+  altitude_m: 30000.0   # Table 2 solution 1

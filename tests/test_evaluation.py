@@ -73,6 +73,33 @@ def test_infeasible_designs_are_rows_with_a_reason(evaluator):
     assert row["violation"] > 0 and row["cl_required_max"] > 0.2
 
 
+def test_omega_changes_the_evaluation_exactly_as_it_changes_a_direct_polar(evaluator):
+    """The evaluation asks the aerodynamics plugin for the polar at the design's flight condition;
+    it does not rescale friction itself, so the plugin's omega (mu ~ T^omega) is honoured. The
+    reference is the plugin's own polar, asked directly with the same tables and condition."""
+    from aga_studio.contracts import FlightCondition
+    from aga_studio.physics.aerodynamics import max_lift_to_drag
+
+    design = {**SOLN1, "altitude_m": 31300.0}  # off a node: the friction is rescaled
+    results = {}
+    for omega in (0.75, 0.6):
+        changed = copy.copy(evaluator)
+        changed.aerodynamics = load_plugin("aerodynamics", "hab", omega=omega)
+        row = changed.evaluate(design)[0]
+        shape = changed.shape(design)
+        state = changed.atmosphere.state(np.array([design["altitude_m"]]))
+        flight = FlightCondition(float(state.density_kg_m3[0]), float(state.temperature_k[0]),
+                                 changed.scenario.entry_speed_m_s(design["altitude_m"]))
+        direct = changed.aerodynamics.polar(shape.mesh, changed.grid.nearest(31300.0),
+                                            changed.alpha_rad, shape.reference_area_m2, flight)
+        best = max_lift_to_drag(changed.alpha_rad, direct.cl / direct.cd)
+        assert row["l_over_d_max"] == best.l_over_d  # bit for bit: one computation, not two
+        results[omega] = row
+    # and omega does act: it changes the Chapman-Rubesin factor and the viscosity scaling
+    assert results[0.6]["l_over_d_max"] != pytest.approx(results[0.75]["l_over_d_max"],
+                                                         rel=1e-4)
+
+
 def test_workers_give_the_same_rows(evaluator):
     rng = np.random.default_rng(3)
     designs = [{**SOLN1, "theta_deg": rng.uniform(4, 6), "delta_deg": rng.uniform(6, 20),
@@ -115,7 +142,7 @@ def test_designs_csv_and_its_errors(workdir):
 
 
 def test_design_out_of_range_is_bad_input(workdir):
-    result = run_cli("run", "+study=mars_design", "design.m=1.5", "hydra.run.dir=run",
+    result = run_cli("run", "+study=mars_design", "+design.m=1.5", "hydra.run.dir=run",
                      cwd=workdir)
     assert result.returncode == 2 and "design.m" in result.stderr
     assert not (workdir / "run").exists()

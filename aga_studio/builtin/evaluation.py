@@ -305,6 +305,10 @@ class DesignEvaluator:
         else:  # C_L not monotone in alpha: C_D(C_L) is no function of the points; use Eq. 14
             drag_polar = fit.cd
         nose_radius = float(shape.nose_radius_m)
+        if not (math.isfinite(nose_radius) and nose_radius > 0.0):
+            return _infeasible_row(
+                design, f"nose_radius_m = {nose_radius!r}: the stagnation heating needs a blunt "
+                "nose (> 0)", 1.0, **known), None
         stagnation = self._heating("stagnation", (), rho, speed, nose_radius, self.material)
         known.update(polar_p1=fit.p1, polar_p2=fit.p2, polar_p3=fit.p3,
                      l_over_d_max=best.l_over_d, alpha_l_over_d_max_deg=math.degrees(

@@ -59,7 +59,8 @@ def _array(plugin: str, name: str, value: Any, shape: tuple[int, ...] | None = N
     if np.any(bad):
         index = np.unravel_index(int(np.argmax(bad)), array.shape) if array.ndim else ()
         where = f" at index {tuple(int(i) for i in index)}" if array.ndim else ""
-        raise PluginOutputError(plugin, f"{name} = {array[index]!r}{where}: must be finite")
+        raise PluginOutputError(plugin, f"{name} = {float(array[index])!r}{where}: must be "
+                                "finite")
     if minimum is not None:
         low = array <= minimum if strict else array < minimum
         if np.any(low):
@@ -90,7 +91,7 @@ def check_shape(plugin: str, shape: Shape) -> Shape:
     mesh = getattr(shape, "mesh", None)
     if mesh is None or getattr(mesh, "n_panels", 0) == 0:
         raise PluginOutputError(plugin, "mesh is empty or missing on a feasible shape")
-    for name in ("volume_m3", "reference_area_m2", "length_m", "nose_radius_m"):
+    for name in ("volume_m3", "reference_area_m2", "length_m"):
         _number(plugin, name, getattr(shape, name, None), 0.0, strict=True)
     return shape
 

@@ -24,7 +24,9 @@ r_n, and a half-disc of radius r_n is inserted between them along the leading ed
 plane that contains the planform's outward normal there (a circular-section leading edge of radius
 r_n). At the tip the half-discs are closed by a sphere of radius r_n centred on the tip, swept from
 facing upstream to the first leading-edge station (the nose). Nothing is carved away, so the volume
-grows with r_n. The base is the plane x = l (the last half-discs are projected onto it).
+grows with r_n. The base is the plane x = l (the last half-discs are projected onto it). A radius
+above half the sharp body's centreline base thickness, r_n > l tan(theta) / 2, is infeasible: the
+inserted bluntness would then be most of the body.
 
 Frame: nose tip of the sharp body at the origin, x downstream to the base at x = l, y spanwise,
 z up, freestream along +x at zero angle of attack. The blunted nose extends upstream to x = -r_n.
@@ -248,6 +250,21 @@ def build_waverider(
             feasible=False, infeasible_reason=reason, violation=violation, mesh=None, **common
         )
 
+    # The bluntness is inserted, not carved (module docstring): a radius beyond half the sharp
+    # body's centreline base thickness l tan(theta) would make the body mostly bluntness (r_n = 50
+    # m on a 4 m wide vehicle gave 4e5 m^3); such a design is refused, measured relative to it.
+    thickness_limit = 0.5 * lo * tan_t
+    if rn > thickness_limit:
+        return WaveriderShape(
+            feasible=False,
+            infeasible_reason=(
+                f"nose_radius_m = {rn:g}: exceeds half the sharp body's centreline base "
+                f"thickness, l tan(theta) / 2 = {thickness_limit:.4g} m"
+            ),
+            violation=rn / thickness_limit - 1.0,
+            mesh=None,
+            **common,
+        )
     mesh, patches = _waverider_mesh(
         lo, wi, tan_t, tan_d, mm, nn, rn, coeff_a, n_stream, n_span, n_rim, n_nose
     )

@@ -2,13 +2,33 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
 
+from aga_studio.builtin.aerodynamics import HabAerodynamics
 from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.plugin_output import (
+    PluginOutputError,
+    call_plugin,
+    check_coefficients,
+    check_shape,
+)
+from aga_studio.builtin.problem import check_altitudes
 from aga_studio.builtin.studies.common import condition_tables, flight_condition
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.contracts import (
+    AerodynamicsModel,
+    AtmosphereModel,
+    GeometryModel,
+    Planet,
+    Plugin,
+    PluginParams,
+    Study,
+    StudyContext,
+)
 from aga_studio.errors import RunFailed
 from aga_studio.physics.aerodynamics import fit_drag_polar, max_lift_to_drag, surface_state
 from aga_studio.physics.mesh_io import write_vtk
@@ -54,26 +74,51 @@ class AeroPolarStudy(Study):
     summary = "polar (C_L, C_D, C_m, L/D) of one body, (L/D)_max and the Eq. 14 drag polar"
     tables = ("polar", "polar_summary")
 
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        atmosphere = models.get("atmosphere")
+        if isinstance(atmosphere, AtmosphereModel):
+            check_altitudes(atmosphere, planet, self.params.altitude_m, self.params.altitude_m,
+                            "study.altitude_m")
+        if self.params.cp_vtk_alpha_deg is not None and not isinstance(
+                models.get("aerodynamics"), HabAerodynamics):
+            raise ValueError("study.cp_vtk_alpha_deg: the surface C_p comes from the panel "
+                             "method of the hab aerodynamics plugin; set it to null")
+
     def run(self, context: StudyContext) -> None:
         p = self.params
-        shape = context.load_model("geometry").build()
+        geometry = context.load_model("geometry")
+        assert isinstance(geometry, GeometryModel)
+        label = f"geometry plugin {context.model_name('geometry')!r}"
+        try:
+            shape = check_shape(label, call_plugin(label, geometry.build))
+        except PluginOutputError as error:
+            raise RunFailed(str(error)) from None
         if not shape.feasible:
             raise RunFailed(f"geometry is infeasible: {shape.infeasible_reason}")
+        assert shape.mesh is not None
         condition = flight_condition(context, p.altitude_m, p.v_inf_m_s, p.speed_m_s)
         flow = condition_tables(context, condition)
         aero = context.load_model("aerodynamics")
-        alpha_deg = p.alpha_deg()
-        coefficients = aero.polar(shape.mesh, flow, np.radians(alpha_deg),
-                                  reference_area_m2=shape.reference_area_m2)
+        assert isinstance(aero, AerodynamicsModel)
+        alpha_rad = np.radians(p.alpha_deg())
+        label = f"aerodynamics plugin {context.model_name('aerodynamics')!r}"
+        try:
+            coefficients = call_plugin(label, aero.polar, shape.mesh, flow, alpha_rad,
+                                       reference_area_m2=shape.reference_area_m2)
+            check_coefficients(label, coefficients, alpha_rad)
+        except PluginOutputError as error:
+            raise RunFailed(str(error)) from None
         polar = pd.DataFrame(coefficients.columns())
         summary = {"altitude_m": condition.altitude_m, "speed_m_s": condition.speed_m_s,
                    "density_kg_m3": condition.density_kg_m3,
                    "temperature_k": condition.temperature_k, "cp_max": flow.cp_max,
-                   "reference_area_m2": coefficients.reference_area_m2,
+                   "reference_area_m2": shape.reference_area_m2,
                    "n_panels": shape.mesh.n_panels, **polar_summary(coefficients)}
         context.write_table("polar", polar)
         context.write_table("polar_summary", pd.DataFrame([summary]))
         if p.cp_vtk_alpha_deg is not None:
+            assert isinstance(aero, HabAerodynamics)  # Study.check refuses other models
             _, cp, _ = surface_state(shape.mesh, flow, np.radians([p.cp_vtk_alpha_deg]),
                                      aero.options)
             with atomic_path(context.run_dir / "shape_cp.vtk") as temporary:

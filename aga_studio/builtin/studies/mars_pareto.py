@@ -22,6 +22,7 @@ from tqdm import tqdm
 
 from aga_studio.builtin.atmosphere import resolve_data_path
 from aga_studio.builtin.evaluation import (
+    RESULT_COLUMNS,
     DesignEvaluator,
     EvaluationParams,
     build_evaluator,
@@ -39,6 +40,7 @@ from aga_studio.contracts import (
     Study,
     StudyContext,
 )
+from aga_studio.errors import RunFailed
 from aga_studio.optim import metrics
 from aga_studio.optim.state import load_state, save_state
 
@@ -97,7 +99,7 @@ def _objectives(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
 class MarsParetoStudy(Study):
     Params = MarsParetoParams
     summary = "Pareto front of V_s+ against stagnation heating (paper Fig. 7, Table 2, Fig. 8)"
-    tables = ("pareto", "selected", "history", "comparison")
+    tables = ("pareto", "selected", "history", "comparison", "population")
 
     def check(self, models: Mapping[str, Plugin], planet: Planet,
               design: Mapping[str, Any] | None) -> None:
@@ -119,6 +121,7 @@ class MarsParetoStudy(Study):
         engine = plugin.create(lower, upper, 2, context.seed, state_dir)
         checkpoint = state_dir / "checkpoint.npz"
         history_path = state_dir / "history.npz"
+        population_path = state_dir / "population.npz"  # the last batch asked, for its rows
         history: list[dict] = []
         if run.resume and checkpoint.exists():
             engine.load_state(load_state(checkpoint))
@@ -149,6 +152,7 @@ class MarsParetoStudy(Study):
                             "front_size": len(front), "hypervolume": hv, "igd_plus": igd})
             # checkpoint after the history, so that both describe the same iteration
             _save_history(history_path, history)
+            save_state(population_path, {"x": np.asarray(X, dtype=float)})
             save_state(checkpoint, engine.state_dict())
             bar.set_postfix(evals=engine.n_evaluations,
                             feasible=f"{history[-1]['feasible_fraction']:.0%}",
@@ -157,7 +161,29 @@ class MarsParetoStudy(Study):
         bar.close()
         elapsed = time.perf_counter() - started
         context.write_table("history", pd.DataFrame(history))
+        population = self._write_population(context, evaluator, population_path)
+        if not len(engine.front()[0]):
+            reasons = population.infeasible_reason[~population.feasible.astype(bool)]
+            common = reasons.value_counts()
+            example = (f"; the final population's most common reason ({common.iloc[0]} of "
+                       f"{len(population)}): {common.index[0]}") if len(common) else ""
+            raise RunFailed(f"no feasible design in {engine.n_evaluations} evaluations{example}"
+                            " (every row is in population.parquet)")
         self._write_front(context, evaluator, engine, elapsed)
+
+    @staticmethod
+    def _write_population(context: StudyContext, evaluator: DesignEvaluator,
+                          path: Path) -> pd.DataFrame:
+        """The final iteration's designs, every one a row: feasible, or infeasible with the
+        reason (a bad plugin result names the plugin and the field) and its violation."""
+        X = load_state(path)["x"] if path.exists() else np.empty((0, len(
+            evaluator.problem.variables)))
+        rows = evaluator.evaluate_many([evaluator.problem.point(x) for x in X],
+                                       workers=context.run_options.workers)
+        population = pd.DataFrame(rows, columns=None if rows else [
+            *evaluator.problem.variables, *RESULT_COLUMNS])
+        context.write_table("population", population)
+        return population
 
     def _write_front(self, context: StudyContext, evaluator: DesignEvaluator, engine: Any,
                      elapsed: float) -> None:

@@ -9,7 +9,7 @@ from pydantic import Field
 
 from aga_studio.builtin.figures import three_views
 from aga_studio.contracts import PluginParams, Study, StudyContext
-from aga_studio.physics.mesh_io import write_lawgs, write_stl, write_vtk
+from aga_studio.physics.mesh_io import mesh_lawgs_objects, write_lawgs, write_stl, write_vtk
 from aga_studio.store import atomic_path
 
 
@@ -52,7 +52,8 @@ class WaveriderShapeStudy(Study):
 
     def _write_meshes(self, context: StudyContext, shape) -> None:
         writers = {
-            "lawgs": ("shape.wgs", lambda path: write_lawgs(path, shape.lawgs_objects())),
+            "lawgs": ("shape.wgs", lambda path: write_lawgs(
+                path, shape.lawgs_objects() or mesh_lawgs_objects(shape.mesh))),
             "stl": ("shape.stl", lambda path: write_stl(path, shape.mesh)),
             "stl_binary": ("shape_binary.stl",
                            lambda path: write_stl(path, shape.mesh, binary=True)),
