@@ -271,8 +271,8 @@ class DesignEvaluator:
         if not low - 1e-6 <= h <= high + 1e-6:
             distance = max(low - h, h - high)
             return _infeasible_row(
-                design, f"altitude_m = {h!r}: outside the gas tables' altitudes {low:g}..{high:g}"
-                " m (the altitudes the atmosphere serves)",
+                design, f"altitude_m = {h!r}: outside the altitudes the gas tables were built "
+                f"for, {low:g}..{high:g} m (within the atmosphere)",
                 1.0 + distance / max(high - low, 1.0)), None
         shape = self.shape(design)
         if not shape.feasible:

@@ -232,6 +232,21 @@ def test_volume_grows_with_nose_radius():
     )
 
 
+def test_bluntness_beyond_the_body_thickness_is_infeasible():
+    """r_n above half the sharp body's centreline base thickness l tan(theta) / 2 is refused (issue
+    11: r_n = 50 m on a 4 m wide body was 'feasible' with 4e5 m^3); the limit is the sharp body's
+    own geometry: thickness x f(0) = x tan(theta) at the centreline (module docstring)."""
+    length, theta = 20.0, 5.0
+    limit = 0.5 * length * math.tan(math.radians(theta))  # 0.875 m
+    assert build_waverider(length, 4.0, theta, 6.0, 0.5, 0.7, 0.99 * limit).feasible
+    shape = build_waverider(length, 4.0, theta, 6.0, 0.5, 0.7, 50.0)
+    assert not shape.feasible and shape.mesh is None
+    assert shape.infeasible_reason.startswith("nose_radius_m = 50: exceeds half the sharp body")
+    assert shape.violation == pytest.approx(50.0 / limit - 1.0)
+    # the paper's bounds (r_n <= 0.3 m, l >= 15 m, theta >= 4 deg) stay inside the limit
+    assert 0.3 < 0.5 * 15.0 * math.tan(math.radians(4.0))
+
+
 def test_infeasible_concave_shape_rejected_with_reason_and_violation():
     # theta 4, delta 20 (concave), m 0.1, n 0.9: tan(d)/n - (tan(d) - tan(t))/m = -2.5 < 0, so the
     # lower surface crosses the upper one at the planform boundary (paper II.B slope constraint).
