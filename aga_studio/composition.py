@@ -24,6 +24,7 @@ from hydra.plugins.search_path_plugin import SearchPathPlugin
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from aga_studio.contracts import Study
 from aga_studio.errors import UserInputError
 from aga_studio.registry import core_config_dir, plugin_config_search_paths
 from aga_studio.spec import MODEL_GROUPS, ValidatedRun, validate_config
@@ -95,7 +96,7 @@ def expand_sweeps(parsed: list[Override], multirun: bool) -> list[list[str]]:
             key = _PREFIX[override.type] + override.get_key_element()
             choices.append([f"{key}={value}" for value in override.sweep_string_iterator()])
         else:
-            choices.append([override.input_line])
+            choices.append([str(override.input_line)])
     return [list(job) for job in itertools.product(*choices)]
 
 
@@ -135,7 +136,9 @@ def compose_job(loader: Any, job: list[str]) -> dict[str, Any]:
         _check_group_choice(loader, override)
     try:
         cfg = compose(config_name=PRIMARY_CONFIG, overrides=job)
-        return OmegaConf.to_container(cfg, resolve=True)
+        container = OmegaConf.to_container(cfg, resolve=True)
+        assert isinstance(container, dict)  # the primary config is a mapping
+        return {str(key): value for key, value in container.items()}
     except (HydraException, OmegaConfBaseException) as error:
         raise UserInputError(_hydra_error_line(error, job)) from None
 
@@ -161,7 +164,9 @@ def preflight(overrides: list[str], multirun: bool, validate: bool = True) -> li
                 except ValueError as error:
                     raise UserInputError(f"{choice.kind}: {error}") from None
             try:  # checks across blocks: the design against the geometry, bounds, altitudes
-                run.study.instantiate().check(models, run.spec.planet, run.spec.design)
+                study = run.study.instantiate()
+                assert isinstance(study, Study)  # the registry checked the contract
+                study.check(models, run.spec.planet, run.spec.design)
             except ValueError as error:
                 raise UserInputError(" ".join(str(error).split())) from None
             validated.append(run)

@@ -109,7 +109,7 @@ class MixtureAtmosphere(AtmosphereModel):
 
     @property
     def composition_mole_fraction(self) -> Mapping[str, float]:
-        return self.params.composition_mole_fraction  # type: ignore[attr-defined, no-any-return]
+        return self.params.composition_mole_fraction  # type: ignore[attr-defined]
 
     @property
     def gas_constant_j_kg_k(self) -> float:
@@ -126,18 +126,48 @@ class Shape(Protocol):
     a sharp nose is infeasible there: its stagnation heating is unbounded).
     """
 
-    feasible: bool
-    infeasible_reason: str  # "" when feasible
-    violation: float  # >= 0; 0 when feasible; a smooth measure an optimizer can constrain
-    mesh: PanelMesh | None  # closed, region-tagged, outward normals; None when infeasible
-    volume_m3: float  # enclosed volume; mass = volume x the vehicle's density
-    planform_area_m2: float  # projection on the x-y plane
-    wetted_area_m2: float  # surface area without the base
-    base_area_m2: float  # area of the base (region "base")
-    reference_area_m2: float  # S of C_L and C_D (the paper's S_p = w l / (n + 1) for its body)
-    length_m: float  # x extent, nose to base
-    nose_radius_m: float  # of the stagnation point and the leading edge (heating), m; 0: sharp
-
+    @property
+    def feasible(self) -> bool: ...
+    @property
+    def infeasible_reason(self) -> str:
+        """Why not; the empty string when feasible."""
+        ...
+    @property
+    def violation(self) -> float:
+        """>= 0; 0 when feasible; a smooth measure an optimizer can constrain."""
+        ...
+    @property
+    def mesh(self) -> PanelMesh | None:
+        """The closed, region-tagged mesh with outward normals; None when infeasible."""
+        ...
+    @property
+    def volume_m3(self) -> float:
+        """The enclosed volume; mass = volume x the vehicle's density."""
+        ...
+    @property
+    def planform_area_m2(self) -> float:
+        """The projection on the x-y plane."""
+        ...
+    @property
+    def wetted_area_m2(self) -> float:
+        """The surface area without the base."""
+        ...
+    @property
+    def base_area_m2(self) -> float:
+        """The area of the base (region "base")."""
+        ...
+    @property
+    def reference_area_m2(self) -> float:
+        """The area S of C_L and C_D (the paper's S_p = w l / (n + 1) for its body)."""
+        ...
+    @property
+    def length_m(self) -> float:
+        """The x extent, nose to base."""
+        ...
+    @property
+    def nose_radius_m(self) -> float:
+        """Radius of the nose and leading edge, for the heating; 0: sharp."""
+        ...
     @property
     def centerline_incidence_rad(self) -> float:
         """Incidence of the ventral centerline to the body axis at alpha = 0 (rad), for the
@@ -231,9 +261,18 @@ class AerodynamicsModel(Plugin):
 class Material(Protocol):
     """Wall material: what radiative-equilibrium wall temperatures need."""
 
-    specific_heat_j_kg_k: float  # c_p in h_w = c_p T_w
-    max_temperature_k: float
-    emissivity: float
+    @property
+    def specific_heat_j_kg_k(self) -> float:
+        """The specific heat c_p in h_w = c_p T_w, J/(kg K)."""
+        ...
+    @property
+    def max_temperature_k(self) -> float:
+        """The highest service temperature, K."""
+        ...
+    @property
+    def emissivity(self) -> float:
+        """Total hemispherical emissivity, 0..1."""
+        ...
 
 
 class HeatingModel(Plugin):
@@ -291,20 +330,45 @@ class Optimizer(Plugin):
 class Planet(Protocol):
     """The validated planet block."""
 
-    name: str
-    mu_m3_s2: float  # gravitational parameter
-    radius_m: float  # reference radius of altitudes
-    atmosphere_interface_altitude_m: float  # top of the atmosphere
-    heliocentric_speed_m_s: float  # default V_p of flyby studies
+    @property
+    def name(self) -> str: ...
+    @property
+    def mu_m3_s2(self) -> float:
+        """Gravitational parameter."""
+        ...
+    @property
+    def radius_m(self) -> float:
+        """Reference radius of altitudes."""
+        ...
+    @property
+    def atmosphere_interface_altitude_m(self) -> float:
+        """Top of the atmosphere."""
+        ...
+    @property
+    def heliocentric_speed_m_s(self) -> float:
+        """Default V_p of flyby studies."""
+        ...
 
 
 class RunOptions(Protocol):
     """The validated run block."""
 
-    workers: int  # worker processes for batch evaluations (1: in this process)
-    progress: bool  # show progress bars
-    resume: bool  # continue a killed run from its checkpoint
-    start_method: str  # multiprocessing start method of the workers: fork, spawn, forkserver
+    @property
+    def workers(self) -> int:
+        """Worker processes for batch evaluations (1: in this process)."""
+        ...
+    @property
+    def progress(self) -> bool:
+        """Show progress bars."""
+        ...
+    @property
+    def resume(self) -> bool:
+        """Continue a killed run from its checkpoint."""
+        ...
+    @property
+    def start_method(self) -> str:
+        """Multiprocessing start method of the workers: fork, spawn, forkserver."""
+        ...
 
 
 class StudyContext(Protocol):

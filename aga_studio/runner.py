@@ -17,7 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from aga_studio import __version__
 from aga_studio.composition import PRIMARY_CONFIG, preflight, register_search_path
-from aga_studio.contracts import AtmosphereModel, Plugin
+from aga_studio.contracts import AtmosphereModel, Plugin, Study
 from aga_studio.errors import RunFailed, UserInputError
 from aga_studio.provenance import git_commit, host_info, package_versions, physics_hash
 from aga_studio.registry import core_config_dir, list_plugins, plugin_names
@@ -85,7 +85,9 @@ class RunContext:
 
     @property
     def atmosphere(self) -> AtmosphereModel:
-        return self.load_model("atmosphere")
+        model = self.load_model("atmosphere")
+        assert isinstance(model, AtmosphereModel)  # the registry checked the contract
+        return model
 
     def load_model(self, kind: str) -> Plugin:
         choice = self.validated.models.get(kind)
@@ -140,7 +142,9 @@ def execute(run: ValidatedRun, run_dir: Path, overrides: list[str]) -> dict[str,
         sorted({p["distribution"] for p in provenance["plugins"].values()}))
     write_json(previous, {**provenance, "status": "running"})
     context = RunContext(run_dir, run, provenance)
-    run.study.instantiate().run(context)
+    study = run.study.instantiate()
+    assert isinstance(study, Study)  # the registry checked the contract
+    study.run(context)
     final = {**provenance, "status": "complete", "end_time": _now(), "tables": context.written}
     write_json(previous, final)
     return final
@@ -152,7 +156,9 @@ def hydra_task(cfg: DictConfig) -> None:
     run_dir = Path(hydra_cfg.runtime.output_dir)
     overrides = list(hydra_cfg.overrides.task)
     try:
-        run = validate_config(OmegaConf.to_container(cfg, resolve=True))
+        container = OmegaConf.to_container(cfg, resolve=True)
+        assert isinstance(container, dict)  # the primary config is a mapping
+        run = validate_config({str(key): value for key, value in container.items()})
         execute(run, run_dir, overrides)
     except UserInputError as error:
         print(f"aga-studio: error: {error}", file=sys.stderr)

@@ -162,7 +162,7 @@ def validate_config(config: Mapping[str, Any]) -> ValidatedRun:
     study_params = {k: v for k, v in config["study"].items() if k not in ("name", "runner")}
     study = ModelChoice("study", spec.study.runner, study_cls,
                         validate_params(study_cls, study_params, key="study"))
-    if spec.design is not None and not study_cls.takes_design:
+    if spec.design is not None and not getattr(study_cls, "takes_design", False):
         # the design's values are checked against the geometry by the study (Study.check)
         raise UserInputError(f"design: study runner {spec.study.runner!r} takes no design block")
     models = {kind: _model_choice(kind, config[kind])

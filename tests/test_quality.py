@@ -18,3 +18,12 @@ def test_import_layers_are_one_way():
     assert lint_imports, "import-linter is part of the test extras"
     result = subprocess.run([lint_imports], cwd=REPO, capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_mypy_passes_on_the_package():
+    """The contracts are typed precisely enough for a static checker ([tool.mypy] in
+    pyproject.toml); the package ships its types (py.typed)."""
+    result = subprocess.run([sys.executable, "-m", "mypy"], cwd=REPO, capture_output=True,
+                            text=True, timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert (REPO / "aga_studio" / "py.typed").is_file()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from functools import cached_property
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 from pydantic import Field
@@ -24,9 +24,21 @@ from aga_studio.physics.mesh import PanelMesh
 Region = Literal["nose", "leading_edge", "lower", "upper", "base"]
 
 
+Method = Literal["newtonian", "tangent_wedge", "base"]
+
+
+def _paper_methods() -> dict[Region, Method]:
+    return {cast(Region, region): cast(Method, method) for region, method in
+            PAPER_METHODS.items()}
+
+
+def _paper_wall_temperatures() -> dict[Region, float]:
+    return {cast(Region, region): value for region, value in PAPER_WALL_TEMPERATURE_K.items()}
+
+
 class HabParams(PluginParams):
-    methods: dict[Region, Literal["newtonian", "tangent_wedge", "base"]] = Field(
-        default_factory=lambda: dict(PAPER_METHODS),
+    methods: dict[Region, Method] = Field(
+        default_factory=_paper_methods,
         description="windward method per region (paper II.C: Newtonian nose and leading edge, "
         "tangent wedge elsewhere, p_b = 0.45 p_inf on the base)")
     leeward_method: Literal["prandtl_meyer", "newtonian"] = Field(
@@ -34,7 +46,7 @@ class HabParams(PluginParams):
     base_pressure_ratio: float = Field(0.45, ge=0, le=1, description="p_b / p_inf")
     friction: bool = True
     wall_temperature_k: dict[Region, float] = Field(
-        default_factory=lambda: dict(PAPER_WALL_TEMPERATURE_K),
+        default_factory=_paper_wall_temperatures,
         description="wall temperature per region for the Chapman-Rubesin factor")
     omega: float = Field(0.75, gt=0, le=1, description="viscosity exponent (mu ~ T^omega)")
     chapman_rubesin: Literal["edge", "freestream"] = Field(
@@ -48,15 +60,17 @@ class HabParams(PluginParams):
 
 class HabAerodynamics(AerodynamicsModel):
     Params = HabParams
+    params: HabParams
     summary = "HAB-style panel method: modified Newtonian, tangent wedge, Prandtl-Meyer, friction"
 
     @cached_property  # built once: a polar is asked for tens of thousands of times
     def options(self) -> PanelMethodOptions:
         p = self.params
         return PanelMethodOptions(
-            methods=dict(p.methods), leeward_method=p.leeward_method,
-            base_pressure_ratio=p.base_pressure_ratio, friction=p.friction,
-            wall_temperature_k=dict(p.wall_temperature_k), omega=p.omega,
+            methods={str(k): str(v) for k, v in p.methods.items()},
+            leeward_method=p.leeward_method, base_pressure_ratio=p.base_pressure_ratio,
+            friction=p.friction, wall_temperature_k={str(k): v for k, v in
+                                                     p.wall_temperature_k.items()}, omega=p.omega,
             chapman_rubesin=p.chapman_rubesin, edge_running_length=p.edge_running_length)
 
     def polar(self, mesh: PanelMesh, flow_tables: FlowTables, alpha_rad: np.ndarray,

@@ -34,6 +34,7 @@ class ExponentialAtmospherePlugin(MixtureAtmosphere):
     """rho = rho0 exp(-h/H), isothermal, p = rho R T."""
 
     Params = ExponentialParams
+    params: ExponentialParams
     summary = "isothermal exponential atmosphere rho0 exp(-h/H)"
 
     @cached_property
@@ -107,6 +108,7 @@ class TabulatedAtmospherePlugin(MixtureAtmosphere):
     """Profile table: ln(rho) and T interpolated in altitude, p = rho R T."""
 
     Params = TabulatedParams
+    params: TabulatedParams
     summary = "atmosphere interpolated in a CSV profile (e.g. Mars-GRAM average)"
 
     def __init__(self, params: TabulatedParams):

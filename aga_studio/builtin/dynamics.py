@@ -15,6 +15,7 @@ class EquilibriumGlideParams(PluginParams):
 
 class EquilibriumGlide(DynamicsModel):
     Params = EquilibriumGlideParams
+    params: EquilibriumGlideParams
     summary = "equilibrium glide at constant altitude between two hyperbolic arcs (paper IV)"
 
     def fly(self, *, drag_polar, cl_max, mass_kg, reference_area_m2, altitude_m, density_kg_m3,

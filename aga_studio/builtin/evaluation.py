@@ -170,7 +170,7 @@ class Scenario:
 class AltitudeTableGrid:
     """Gas tables at altitude nodes, each at its own entry speed V0(h)."""
 
-    def __init__(self, altitudes_m: Sequence[float], tables: Sequence[FlowTables]):
+    def __init__(self, altitudes_m: Sequence[float] | np.ndarray, tables: Sequence[FlowTables]):
         self.altitudes_m = np.asarray(altitudes_m, dtype=float)
         self.tables = list(tables)
         if self.altitudes_m.size != len(self.tables) or self.altitudes_m.size == 0:
@@ -362,7 +362,7 @@ class DesignEvaluator:
         incidence (the shape's centerline incidence + alpha; NaN if it has none)."""
         alpha = float(np.interp(cl_entry, cl, self.alpha_rad))
         mesh = shape.mesh
-        assert mesh is not None  # a feasible shape has one (check_shape)
+        assert mesh is not None and mesh.sweep_deg is not None  # a feasible shape's (checked)
         out = {"alpha_entry_deg": math.degrees(alpha), "q_leading_edge_max_w_cm2": math.nan,
                "wall_temp_leading_edge_k": math.nan, "q_centerline_w_cm2": math.nan,
                "wall_temp_centerline_k": math.nan}

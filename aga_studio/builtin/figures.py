@@ -28,6 +28,7 @@ AXIS_NAMES = ("x, m", "y, m", "z, m")
 
 
 def _draw_view(ax, mesh: PanelMesh, h: int, v: int, depth: int, sign: float) -> None:
+    assert mesh.region is not None  # set on construction
     triangles = mesh.vertices[mesh.faces]  # (F, 3, 3)
     order = np.argsort(sign * triangles[:, :, depth].mean(axis=1))  # painter: far first
     colors = np.array([REGION_COLORS[REGIONS[code]] for code in mesh.region])

@@ -34,6 +34,7 @@ class CEAEquilibriumPlugin(GasModel):
     """NASA CEA (PyPI `cea`) equilibrium normal/oblique shocks, stagnation and expansions."""
 
     Params = CEAParams
+    params: CEAParams
     summary = "NASA CEA chemical equilibrium (ions on by default), as the paper uses"
 
     def __init__(self, params: CEAParams):
@@ -65,6 +66,7 @@ class PerfectGasPlugin(GasModel):
     """Calorically perfect gas: exact theta-beta-M, Rankine-Hugoniot, Rayleigh pitot, P-M."""
 
     Params = PerfectGasParams
+    params: PerfectGasParams
     summary = "calorically perfect gas (gamma, R): exact oblique and normal shocks"
 
     def model(self, composition: Mapping[str, float]) -> PerfectGas:

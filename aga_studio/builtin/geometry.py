@@ -32,6 +32,7 @@ class PowerLawWaverider(GeometryModel):
     """Starkey-Lewis power-law waverider with bluntness inserted (paper Eq. 3, section II.B)."""
 
     Params = PowerLawWaveriderParams
+    params: PowerLawWaveriderParams
     summary = "Starkey-Lewis power-law waverider with blunted nose and leading edge (paper Eq. 3)"
     design_variables = ("length_m", "width_m", "theta_deg", "delta_deg", "m", "n",
                         "nose_radius_m")
@@ -109,6 +110,7 @@ class MeshFileGeometry(GeometryModel):
     """Any closed body from a LaWGS or STL file, as HAB reads them."""
 
     Params = MeshFileParams
+    params: MeshFileParams
     summary = "body read from a LaWGS or STL file (regions from object names or normals)"
 
     def __init__(self, params: MeshFileParams):

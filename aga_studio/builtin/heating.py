@@ -22,6 +22,7 @@ class TauberSuttonParams(PluginParams):
 
 class TauberSuttonHeating(HeatingModel):
     Params = TauberSuttonParams
+    params: TauberSuttonParams
     summary = "stagnation (Eq. 7 + Tauber-Sutton Eq. 11), leading edge, centerline; T_w (Eq. 12)"
 
     @property

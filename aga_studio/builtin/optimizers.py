@@ -26,6 +26,7 @@ class MopsoOptimizer(Optimizer):
     """Constrained multi-objective particle swarm (paper section IV)."""
 
     Params = MopsoParams
+    params: MopsoParams
     summary = "constrained MOPSO: crowding-bounded archive, leaders from sparse regions"
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> MOPSO:
@@ -49,6 +50,7 @@ class Nsga2Optimizer(Optimizer):
     storage (optuna.db) stays in the run directory so that optuna's own tools can open it."""
 
     Params = Nsga2Params
+    params: Nsga2Params
     summary = "NSGA-II (optuna NSGAIISampler), ask-and-tell in batches, sqlite storage"
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> NSGA2:

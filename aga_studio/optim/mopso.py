@@ -151,6 +151,7 @@ class MOPSO:
         self.pbest_x[replace] = X[replace]
         self.pbest_f[replace] = F[replace]
         self.pbest_violation[replace] = violation[replace]
+        assert self._pending_x is not None and self._pending_v is not None  # ask() came first
         self.x, self.v = self._pending_x, self._pending_v
         self._pending_x = self._pending_v = None
         self._update_archive(X, F, violation)
@@ -248,7 +249,7 @@ class MOPSO:
         for name in ("x", "v", "pbest_x", "pbest_f", "pbest_violation", "archive_x",
                      "archive_f", "archive_violation"):
             state[name] = getattr(self, name).copy()
-        if self._pending_x is not None:
+        if self._pending_x is not None and self._pending_v is not None:
             state["pending_x"] = self._pending_x.copy()
             state["pending_v"] = self._pending_v.copy()
         return state

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 import optuna
-from optuna.distributions import FloatDistribution
+from optuna.distributions import BaseDistribution, FloatDistribution
 from optuna.samplers import NSGAIISampler
 from optuna.samplers.nsgaii import PolynomialMutation, SBXCrossover, UniformCrossover
 from optuna.trial import TrialState
@@ -70,13 +70,13 @@ class FixedSpaceNSGAIISampler(NSGAIISampler):
     generation system attribute by class name: "FixedSpaceNSGAIISampler:generation".)
     """
 
-    def __init__(self, search_space: dict[str, FloatDistribution], **kwargs: Any) -> None:
+    def __init__(self, search_space: dict[str, BaseDistribution], **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._fixed_search_space = search_space
 
     def infer_relative_search_space(
         self, study: optuna.Study, trial: optuna.trial.FrozenTrial
-    ) -> dict[str, FloatDistribution]:
+    ) -> dict[str, BaseDistribution]:
         return dict(self._fixed_search_space)
 
 
@@ -114,7 +114,7 @@ class NSGA2:
             # optuna logs every told trial at INFO; that drowns a progress bar.
             optuna.logging.set_verbosity(optuna.logging.WARNING)
         self.names = [f"x{j}" for j in range(len(self.lower))]
-        self.distributions = {
+        self.distributions: dict[str, BaseDistribution] = {
             name: FloatDistribution(float(lo), float(hi))
             for name, lo, hi in zip(self.names, self.lower, self.upper, strict=True)
         }
@@ -168,7 +168,8 @@ class NSGA2:
     def front(self) -> tuple[np.ndarray, np.ndarray]:
         """Feasible non-dominated (X, F) among all evaluated trials, duplicates removed,
         sorted by the objectives (lexicographic)."""
-        order = np.lexsort(self._front_f.T[::-1]) if len(self._front_f) else []
+        order = (np.lexsort(self._front_f.T[::-1]) if len(self._front_f)
+                 else np.zeros(0, dtype=np.intp))
         return self._front_x[order].copy(), self._front_f[order].copy()
 
     def sync_storage(self) -> None:
@@ -191,6 +192,7 @@ class NSGA2:
         with warnings.catch_warnings():
             # SBXCrossover / PolynomialMutation are flagged experimental by optuna.
             warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            crossover: SBXCrossover | UniformCrossover
             if cfg.crossover == "sbx":
                 crossover = SBXCrossover(eta=cfg.sbx_eta)
             else:
@@ -308,8 +310,10 @@ class NSGA2:
         # asked, and hands the first trial the selection order but later ones trial order.
         # Caching them again in the same sequence makes the next selection see the same
         # ordering as in the uninterrupted run (else its first child can differ).
+        sampler = self.study.sampler
+        assert isinstance(sampler, NSGAIISampler)  # set by _make_sampler
         for g in range(1, self.iteration):
-            self.study.sampler.get_parent_population(self.study, g)
+            sampler.get_parent_population(self.study, g)
         self.n_evaluations = len(generation)
         self._pending = self._pending_x = None
         self._front_x = np.zeros((0, len(self.names)))

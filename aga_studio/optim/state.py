@@ -76,7 +76,7 @@ def save_state(path: str | os.PathLike[str], state: dict[str, Any]) -> None:
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
+            np.savez(handle, **arrays)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)

@@ -238,7 +238,8 @@ def equilibrium_glide(
         speed_m_s=speed,
         cl=-cl_abs,  # super-circular arc: lift toward the planet
         cd=cd,
-        q_stag_w_cm2=None if heating is None else np.asarray(heating(density_kg_m3, speed)),
+        q_stag_w_cm2=None if heating is None else np.asarray(
+            heating(np.full(speed.shape, density_kg_m3), speed)),
     )
     return GlideResult(
         v_s_plus_m_s=v_s_best,

@@ -160,9 +160,10 @@ class PanelMesh:
 
     vertices: np.ndarray
     faces: np.ndarray
-    region: np.ndarray | None = None
-    sweep_deg: np.ndarray | None = None
-    running_length_m: np.ndarray | None = None
+    # None (the default) derives the tags on construction; afterwards each is an array
+    region: np.ndarray = None  # type: ignore[assignment]
+    sweep_deg: np.ndarray = None  # type: ignore[assignment]
+    running_length_m: np.ndarray = None  # type: ignore[assignment]
     normals: np.ndarray = field(init=False, repr=False)
     centroids: np.ndarray = field(init=False, repr=False)
     areas: np.ndarray = field(init=False, repr=False)
@@ -200,7 +201,7 @@ class PanelMesh:
         for name, arr in (("sweep_deg", sweep), ("running_length_m", run)):
             if arr.shape != (n_f,) or not np.all(np.isfinite(arr)):
                 raise ValueError(f"{name} must be a finite (F,) array")
-        for name, arr in (
+        arrays: tuple[tuple[str, np.ndarray], ...] = (
             ("vertices", v),
             ("faces", f),
             ("region", region),
@@ -209,7 +210,8 @@ class PanelMesh:
             ("normals", normals),
             ("centroids", centroids),
             ("areas", areas),
-        ):
+        )
+        for name, arr in arrays:
             object.__setattr__(self, name, _readonly(arr))
 
     @classmethod
@@ -251,7 +253,7 @@ class PanelMesh:
 
     def mask(self, name: str) -> np.ndarray:
         """Boolean (F,) mask of the panels of one region."""
-        return self.region == region_code(name)
+        return np.asarray(self.region == region_code(name))
 
     def region_counts(self) -> dict[str, int]:
         counts = np.bincount(self.region, minlength=len(REGIONS))

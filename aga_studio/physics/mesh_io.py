@@ -289,9 +289,9 @@ def read_lawgs(path: PathLike) -> tuple[str, list[LawgsObject]]:
                 name=name,
                 points=pts,
                 isyml=isyml,
-                rotation_deg=tuple(reals[0:3]),
-                translation=tuple(reals[3:6]),
-                scale=tuple(reals[6:9]),
+                rotation_deg=(reals[0], reals[1], reals[2]),
+                translation=(reals[3], reals[4], reals[5]),
+                scale=(reals[6], reals[7], reals[8]),
                 isymg=isymg,
             )
         )

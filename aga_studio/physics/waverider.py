@@ -468,5 +468,5 @@ def _waverider_mesh(
     top_half = loop[-1, jc:p]
     bot_half = np.concatenate([loop[-1, 2 * p - 2 - jc : p - 1 : -1], loop[-1, p - 1 : p]])
     patches.append(("base", np.stack([top_half, bot_half])))
-    patches = tuple((name, arr[:, ::-1]) for name, arr in patches)  # views: no copy on the hot path
-    return mesh, patches
+    # views: no copy on the hot path
+    return mesh, tuple((name, arr[:, ::-1]) for name, arr in patches)

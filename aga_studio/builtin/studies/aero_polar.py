@@ -71,6 +71,7 @@ def polar_summary(coefficients) -> dict:
 
 class AeroPolarStudy(Study):
     Params = AeroPolarParams
+    params: AeroPolarParams
     summary = "polar (C_L, C_D, C_m, L/D) of one body, (L/D)_max and the Eq. 14 drag polar"
     tables = ("polar", "polar_summary")
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aga_studio.contracts import StudyContext
+from aga_studio.contracts import FlowTables, GasModel, StudyContext
 from aga_studio.physics.flyby import periapsis_speed_m_s
 
 
@@ -32,8 +32,10 @@ def flight_condition(context: StudyContext, altitude_m: float, v_inf_m_s: float 
                      float(state.temperature_k[0]), float(state.pressure_pa[0]))
 
 
-def condition_tables(context: StudyContext, condition: Condition):
+def condition_tables(context: StudyContext, condition: Condition) -> FlowTables:
     """The gas model's tables for a condition (built once, then from the cache)."""
-    return context.load_model("gas").tables(
+    gas = context.load_model("gas")
+    assert isinstance(gas, GasModel)  # the registry checked the contract
+    return gas.tables(
         condition.speed_m_s, condition.density_kg_m3, condition.temperature_k,
         context.atmosphere.composition_mole_fraction, context.cache_dir)

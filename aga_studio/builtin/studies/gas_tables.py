@@ -8,7 +8,7 @@ from pydantic import Field, model_validator
 
 from aga_studio.builtin.figures import save_figure
 from aga_studio.builtin.gas import PerfectGasParams, PerfectGasPlugin
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.contracts import GasModel, PluginParams, Study, StudyContext
 
 
 class GasTablesParams(PluginParams):
@@ -56,6 +56,7 @@ def _oblique_rows(name: str, tables, step_deg: float) -> pd.DataFrame:
 
 class GasTablesStudy(Study):
     Params = GasTablesParams
+    params: GasTablesParams
     summary = "normal/oblique shock and stagnation tables of one flight condition"
     tables = ("normal_shock", "oblique_shock")
 
@@ -65,12 +66,16 @@ class GasTablesStudy(Study):
         if p.altitude_m is not None:
             state = atmosphere.state(np.array([p.altitude_m]))
             density, temperature = float(state.density_kg_m3[0]), float(state.temperature_k[0])
-        else:
+        else:  # the Params' check: a state is given when no altitude is
+            assert p.density_kg_m3 is not None and p.temperature_k is not None
             density, temperature = p.density_kg_m3, p.temperature_k
         composition = atmosphere.composition_mole_fraction
-        models = {context.config["gas"]["plugin"]: context.load_model("gas")}
+        gas = context.load_model("gas")
+        assert isinstance(gas, GasModel)  # the registry checked the contract
+        models = {context.config["gas"]["plugin"]: gas}
         if p.perfect_gas_gamma is not None and "perfect_gas" not in models:
-            models["perfect_gas"] = PerfectGasPlugin(PerfectGasParams(gamma=p.perfect_gas_gamma))
+            models["perfect_gas"] = PerfectGasPlugin(PerfectGasParams(
+                gamma=p.perfect_gas_gamma, gas_constant_j_kg_k=None))
         built = {name: model.tables(p.speed_m_s, density, temperature, composition,
                                     context.cache_dir) for name, model in models.items()}
         normal = pd.DataFrame([_normal_row(name, t) for name, t in built.items()])

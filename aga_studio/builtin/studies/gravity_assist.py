@@ -19,6 +19,7 @@ class GravityAssistParams(PluginParams):
 
 class GravityAssistStudy(Study):
     Params = GravityAssistParams
+    params: GravityAssistParams
     summary = "patched-conic gravity assist without atmosphere: bending and V_s+"
     tables = ("flyby",)
 

@@ -64,6 +64,7 @@ class MarsDesignParams(EvaluationParams):
 
 class MarsDesignStudy(Study):
     Params = MarsDesignParams
+    params: MarsDesignParams
     summary = "coupled evaluation of designs: V_s+, bending, (L/D)max, stagnation heating, mass"
     tables = ("designs", "glide_history")
     takes_design = True

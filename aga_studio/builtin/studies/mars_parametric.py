@@ -47,6 +47,7 @@ class MarsParametricParams(PluginParams):
 
 class MarsParametricStudy(Study):
     Params = MarsParametricParams
+    params: MarsParametricParams
     summary = "paper section III: L/D vs alpha for altitude, length and bluntness; Table 1 trends"
     tables = ("parametric_polar", "parametric_summary")
 
@@ -80,7 +81,7 @@ class MarsParametricStudy(Study):
                                 ) from None
             shape = case_geometry.build()
             params = case_geometry.params.model_dump()
-            if not shape.feasible:
+            if not shape.feasible or shape.mesh is None:
                 raise RunFailed(f"{series} case {changes or params} is infeasible: "
                                 f"{shape.infeasible_reason}")
             condition = flight_condition(context, altitude, p.v_inf_m_s)

@@ -98,6 +98,7 @@ def _objectives(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
 
 class MarsParetoStudy(Study):
     Params = MarsParetoParams
+    params: MarsParetoParams
     summary = "Pareto front of V_s+ against stagnation heating (paper Fig. 7, Table 2, Fig. 8)"
     tables = ("pareto", "selected", "history", "comparison", "population")
 
@@ -178,7 +179,7 @@ class MarsParetoStudy(Study):
         reason (a bad plugin result names the plugin and the field) and its violation."""
         X = load_state(path)["x"] if path.exists() else np.empty((0, len(
             evaluator.problem.variables)))
-        rows = evaluator.evaluate_many([evaluator.problem.point(x) for x in X],
+        rows = evaluator.evaluate_many([evaluator.problem.point(list(x)) for x in X],
                                        workers=context.run_options.workers)
         population = pd.DataFrame(rows, columns=None if rows else [
             *evaluator.problem.variables, *RESULT_COLUMNS])

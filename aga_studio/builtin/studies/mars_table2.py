@@ -55,6 +55,7 @@ class MarsTable2Params(EvaluationParams):
 
 class MarsTable2Study(Study):
     Params = MarsTable2Params
+    params: MarsTable2Params
     summary = "Table 2: theta, delta, m, n that maximize V_s+ for the printed l, w, r_n, h"
     tables = ("table2",)
 
@@ -95,7 +96,7 @@ class MarsTable2Study(Study):
             fixed = {"length_m": solution.length_m, "width_m": solution.width_m,
                      "nose_radius_m": solution.nose_radius_m, "altitude_m": solution.altitude_m}
 
-            evaluations = []
+            evaluations: list[int] = []
 
             def objective(x, fixed=fixed, evaluations=evaluations):  # x: (4, N), vectorized
                 designs = [{**fixed, **dict(zip(SHAPE_VARIABLES, column, strict=True))}

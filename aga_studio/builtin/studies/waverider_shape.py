@@ -8,25 +8,30 @@ import pandas as pd
 from pydantic import Field
 
 from aga_studio.builtin.figures import three_views
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.contracts import GeometryModel, PluginParams, Study, StudyContext
 from aga_studio.physics.mesh_io import mesh_lawgs_objects, write_lawgs, write_stl, write_vtk
 from aga_studio.store import atomic_path
+
+MeshFormat = Literal["lawgs", "stl", "stl_binary", "vtk"]
 
 
 class WaveriderShapeParams(PluginParams):
     vehicle_density_kg_m3: float = Field(80.0, gt=0, description="mass = volume x density "
                                          "(paper section IV)")
-    mesh_formats: list[Literal["lawgs", "stl", "stl_binary", "vtk"]] = Field(
-        default_factory=lambda: ["lawgs", "stl", "vtk"], description="mesh files to write")
+    mesh_formats: list[MeshFormat] = Field(
+        default_factory=lambda: list[MeshFormat](["lawgs", "stl", "vtk"]),
+        description="mesh files to write")
 
 
 class WaveriderShapeStudy(Study):
     Params = WaveriderShapeParams
+    params: WaveriderShapeParams
     summary = "one vehicle: mesh files (LaWGS/STL/VTK), volume, areas, mass and three views"
     tables = ("shape",)
 
     def run(self, context: StudyContext) -> None:
         geometry = context.load_model("geometry")
+        assert isinstance(geometry, GeometryModel)
         shape = geometry.build()
         design = dict(context.config["geometry"])
         design.pop("plugin")
@@ -36,6 +41,7 @@ class WaveriderShapeStudy(Study):
                "violation": float(shape.violation)}
         if shape.feasible:
             mesh = shape.mesh
+            assert mesh is not None  # a feasible shape has its mesh
             row.update(volume_m3=shape.volume_m3,
                        mass_kg=shape.volume_m3 * self.params.vehicle_density_kg_m3,
                        planform_area_m2=shape.planform_area_m2,

@@ -308,6 +308,7 @@ class CEAEquilibriumGas:
         """
         key = (fs.velocity, fs.rho, fs.t)
         floor = self._ion_floor.get(key, 0.0)
+        out: dict | None
         if u1 < RH_MACH * fs.a:
             out = self._shock_frozen(u1, fs)
         else:

@@ -363,7 +363,7 @@ def _write_cache(path: Path, tables: FlowTables) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".flow_tables_", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **tables.to_arrays())
+            np.savez(fh, **tables.to_arrays())  # type: ignore[arg-type]  # numpy's stub
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
