@@ -110,6 +110,26 @@ def test_workers_give_the_same_rows(evaluator):
     pd.testing.assert_frame_equal(serial, parallel)
 
 
+@pytest.mark.parametrize("start_method", ["spawn", "forkserver"])
+def test_workers_started_fresh_give_the_same_rows(evaluator, start_method):
+    """run.start_method: a spawned (or forkserver) worker gets the evaluator pickled, tables and
+    plugins included, and computes bit for bit what this process computes."""
+    rng = np.random.default_rng(4)
+    designs = [{**SOLN1, "delta_deg": rng.uniform(6, 10), "altitude_m": rng.uniform(30000, 34000)}
+               for _ in range(4)]
+    fresh = copy.copy(evaluator)
+    fresh.start_method = start_method
+    serial = pd.DataFrame(evaluator.evaluate_many(designs, workers=1))
+    pd.testing.assert_frame_equal(serial, pd.DataFrame(fresh.evaluate_many(designs, workers=2)))
+
+
+def test_start_method_is_validated(workdir):
+    result = run_cli("run", "+study=mars_design", "run.start_method=thread", "hydra.run.dir=run",
+                     cwd=workdir)
+    assert result.returncode == 2 and "run.start_method" in result.stderr
+    assert not (workdir / "run").exists()
+
+
 def test_mars_design_study_writes_designs_and_history(workdir):
     result = run_cli("run", "+study=mars_design", "design.altitude_m=32000",
                      f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
