@@ -1,6 +1,6 @@
 """Benchmark: a default-resolution waverider polar at 20 angles of attack with the gas tables built.
 
-Target (issue 5): <= 20 ms per polar on one core. Prints panel-angle evaluations per second and
+Target: <= 20 ms per polar on one core. Prints panel-angle evaluations per second and
 the speed-up over a straightforward per-panel Python loop of the same method on the same mesh
 (tests/physics/panel_reference.py, the tests' oracle), both run in this process.
 
@@ -36,7 +36,7 @@ from aga_studio.physics.waverider import build_waverider  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "physics"))
 from panel_reference import panel_aerodynamics_loop  # noqa: E402
 
-# Paper-like condition (physics notes sections 1-4): h = 30 km in the mars_paper_fit atmosphere,
+# Paper-like condition (docs/derivations.md §1-§4): h = 30 km in the mars_paper_fit atmosphere,
 # rho = 6.84e-3 exp(-h / 10.77 km), T = g H / R (isothermal), V = sqrt(V_inf^2 + 2 mu / r) with
 # V_inf = 10 km/s, mu = 4.282837e13 m^3/s^2, r = 3396.2 km + h.
 H_M = 30.0e3

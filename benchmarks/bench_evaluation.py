@@ -1,4 +1,4 @@
-"""Speed of the coupled design evaluation (issue 6): one design with warm gas tables, and a batch
+"""Speed of the coupled design evaluation: one design with warm gas tables, and a batch
 on 2 worker processes against one.
 
     python benchmarks/bench_evaluation.py [--designs 200] [--batch 1000]

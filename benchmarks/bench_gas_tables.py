@@ -1,4 +1,4 @@
-"""Benchmark of the gas tables (issue 4 §7).
+"""Benchmark of the gas tables.
 
 Prints, for one flight condition (T = 200 K, rho = 5e-4 kg/m^3, V = 11.2 km/s, Mars mixture):
 - the time to build all tables (target <= 0.5 s), for the CEA equilibrium and perfect-gas models;

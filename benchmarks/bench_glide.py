@@ -1,4 +1,4 @@
-"""Benchmark of the equilibrium-glide AGA with stagnation heating (issue 6 section 6).
+"""Benchmark of the equilibrium-glide AGA with stagnation heating.
 
 Prints the median wall time of one design evaluation -- equilibrium_glide with the stagnation
 heating (Eqs. 7, 11, 12) along its history -- over 200 random Mars designs (target <= 10 ms), and
@@ -24,7 +24,7 @@ import numpy as np
 from aga_studio.physics.glide import equilibrium_glide
 from aga_studio.physics.heating import stagnation_heating
 
-# Scenario: physics_notes.md sections 1-2 and 4 (mars_paper_fit atmosphere, emissivity 0.85).
+# Scenario: docs/derivations.md §1, §2, §4 (mars_paper_fit atmosphere, emissivity 0.85).
 MU = 4.282837e13
 R_PLANET = 3396.2e3
 V_P = 23312.4

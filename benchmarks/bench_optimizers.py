@@ -1,4 +1,4 @@
-"""Benchmark of the two optimizer cores (issue 7 section 7): MOPSO against NSGA-II (optuna).
+"""Benchmark of the two optimizer cores: MOPSO against NSGA-II (optuna).
 
 On ZDT1 (D = 8, ref (1.1, 1.1)) and CONSTR (Deb 2001, D = 2, ref (1.1, 10)), both with their
 analytic front's hypervolume as the reference, and over several seeds, prints

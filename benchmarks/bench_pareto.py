@@ -1,4 +1,4 @@
-"""Convergence and optimizer comparison on the real problem (issue 7), through the real CLI.
+"""Convergence and optimizer comparison on the real problem, through the real CLI.
 
     python benchmarks/bench_pareto.py [--seeds 3]
 

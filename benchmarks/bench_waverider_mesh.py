@@ -1,4 +1,4 @@
-"""Benchmark: build a default-resolution waverider mesh with its volume (issue 3, target <= 5 ms).
+"""Benchmark: build a default-resolution waverider mesh with its volume (target <= 5 ms).
 
 Prints the panel count, the median build time, panels per second, and the speed-up over a naive
 construction of the same mesh with one Python loop iteration per point and per panel, run in the

@@ -1,6 +1,6 @@
 # @package _global_
 # Shock and stagnation tables of one flight condition, equilibrium against perfect gas.
-# Default condition: the reference case of physics_notes.md section 6 (Mars mixture, T 200 K,
+# Default condition: the reference case of docs/derivations.md §6 (Mars mixture, T 200 K,
 # rho 5e-4 kg/m^3, 11.2 km/s). By altitude instead:
 #   aga-studio run +study=gas_tables study.altitude_m=30000 study.density_kg_m3=null \
 #     study.temperature_k=null atmosphere=mars_paper_fit
@@ -17,9 +17,9 @@ study:
   deflection_step_deg: 0.5
   perfect_gas_gamma: 1.29
 
-references:   # NASA CEA with ions (physics_notes.md section 6; an independent Cantera solve agrees)
+references:   # NASA CEA with ions (docs/derivations.md §6; an independent Cantera solve agrees)
   - {quantity: T2, table: normal_shock, column: t2_k, where: {model: cea_equilibrium},
-     value: 10835.0, rel_tol: 0.01, source: "CEA reference, physics_notes 6"}
+     value: 10835.0, rel_tol: 0.01, source: "CEA reference, docs/derivations.md §6"}
   - {quantity: rho2/rho1, table: normal_shock, column: rho2_over_rho1,
      where: {model: cea_equilibrium}, value: 17.38, rel_tol: 0.01, source: "CEA reference"}
   - {quantity: Cp normal shock, table: normal_shock, column: cp_normal_shock,

@@ -27,7 +27,7 @@ study:
   alpha_deg: [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 13.0, 17.0, 22.0, 30.0]   # polar angles
   table_altitude_step_m: 250.0
   iterations: 60
-  bounds:                             # paper section IV (r_n: physics_notes.md section 1)
+  bounds:                             # paper section IV (r_n: docs/derivations.md §1)
     length_m: [15.0, 20.0]
     width_m: [4.0, 10.0]
     theta_deg: [4.0, 6.0]
@@ -43,7 +43,7 @@ study:
     soln2: {v_s_plus_m_s: 29359.0, q_stag_w_cm2: 1311.4}
     soln3: {v_s_plus_m_s: 28632.0, q_stag_w_cm2: 741.0}
 
-references:   # issue 7 acceptance, on the `comparison` table
+references:   # Table 2, on the `comparison` table
   - {quantity: V_s+ max-velocity end, table: comparison, column: value,
      where: {label: max_velocity, column: v_s_plus_m_s}, value: 29808.0, rel_tol: 0.01,
      source: "Table 2 soln 1"}

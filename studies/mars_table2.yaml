@@ -32,7 +32,7 @@ study:
        paper_v_s_plus_m_s: 28632.0, paper_bending_deg: 66.50, paper_l_over_d_max: 2.33,
        paper_q_stag_w_cm2: 741.0}
 
-references:   # issue 6 acceptance: V_s+ within 1 %, bending within 3 deg, heating within 2 %
+references:   # Table 2 within: V_s+ 1 %, bending 3 deg, heating 2 %
   - {quantity: V_s+ soln1, table: table2, column: v_s_plus_m_s, where: {label: soln1},
      value: 29808.0, rel_tol: 0.01, source: "Table 2"}
   - {quantity: V_s+ soln2, table: table2, column: v_s_plus_m_s, where: {label: soln2},
@@ -46,7 +46,7 @@ references:   # issue 6 acceptance: V_s+ within 1 %, bending within 3 deg, heati
   - {quantity: bending soln3, table: table2, column: bending_deg, where: {label: soln3},
      value: 66.50, abs_tol: 3.0, source: "Table 2"}
   - {quantity: q_stag soln1, table: table2, column: q_stag_w_cm2, where: {label: soln1},
-     value: 1998.3, rel_tol: 0.02, source: "Table 2 (physics_notes 4: mars_paper_fit, eps 0.85)"}
+     value: 1998.3, rel_tol: 0.02, source: "Table 2 (docs/derivations.md §4: mars_paper_fit, eps 0.85)"}
   - {quantity: q_stag soln2, table: table2, column: q_stag_w_cm2, where: {label: soln2},
      value: 1311.4, rel_tol: 0.02, source: "Table 2"}
   - {quantity: q_stag soln3, table: table2, column: q_stag_w_cm2, where: {label: soln3},

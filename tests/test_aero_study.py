@@ -36,7 +36,7 @@ def test_polar_table_summary_and_files(polar_run):
 
 
 def test_sphere_from_a_mesh_file_gives_newtonian_drag(workdir):
-    # modified Newtonian sphere: C_D = C_p,max / 2 on the frontal area (physics_notes.md 7)
+    # modified Newtonian sphere: C_D = C_p,max / 2 on the frontal area (docs/derivations.md §7)
     vertices, faces = icosphere(4)
     write_stl(workdir / "sphere.stl", PanelMesh(vertices, faces))
     methods = "{nose:newtonian,leading_edge:newtonian,lower:newtonian,upper:newtonian," \

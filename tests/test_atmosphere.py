@@ -47,7 +47,7 @@ def test_shipped_exponential_atmospheres_are_hydrostatic(atmosphere, planet):
 
 
 def test_paper_fit_density_at_30_km():
-    # physics_notes.md section 4: rho = 6.84e-3 exp(-h / 10.77 km)
+    # docs/derivations.md §4: rho = 6.84e-3 exp(-h / 10.77 km)
     state = _atmosphere("mars_paper_fit").state(np.array([30e3]))
     assert state.density_kg_m3[0] == pytest.approx(6.84e-3 * np.exp(-30 / 10.77), rel=1e-12)
 
@@ -61,7 +61,7 @@ def test_gram_profile_reproduces_its_table_and_is_consistent():
     np.testing.assert_allclose(state.temperature_k, [227.5, 154.3, 137.7], rtol=1e-9)
     # pressure follows from p = rho R T; GRAM's own pressure column agrees within 2 %
     np.testing.assert_allclose(state.pressure_pa, [5.669e2, 2.234e1, 6.136], rtol=0.02)
-    # about 2x denser than the paper fit at 30 km (physics_notes.md section 4)
+    # about 2x denser than the paper fit at 30 km (docs/derivations.md §4)
     ratio = state.density_kg_m3[1] / (6.84e-3 * np.exp(-30 / 10.77))
     assert 1.8 < ratio < 2.3
 

@@ -1,4 +1,4 @@
-"""Every design outcome is a row (issue 11, item 1): feasible, or infeasible with a reason that
+"""Every design outcome is a row : feasible, or infeasible with a reason that
 names the field and value and a violation measure; a single infeasible design writes its row and
 exits 1; bounds outside what the models serve are refused before anything runs (exit 2)."""
 

@@ -26,7 +26,7 @@ def evaluator(tmp_path_factory):
 
 
 def test_grid_error_in_l_over_d_max_is_below_0_2_percent(evaluator):
-    # issue 6: tables on an altitude grid, interpolated, within 0.2 % in (L/D)max of tables built
+    # tables on an altitude grid, interpolated, within 0.2 % in (L/D)max of tables built
     # at the design's own altitude; 1 km nodes here (the studies default to 250 m)
     gas = load_plugin("gas", "cea_equilibrium")
     for altitude in (30500.0, 31300.0, 33500.0):  # off the nodes, up to half a step away
@@ -46,7 +46,10 @@ def test_grid_error_in_l_over_d_max_is_below_0_2_percent(evaluator):
 def test_soln1_like_design_is_close_to_table2(evaluator):
     row, history = evaluator.evaluate(SOLN1, with_history=True)
     assert row["feasible"]
-    # Armellin et al., Table 2 solution 1 (theta, delta, m, n not printed; these are ours):
+    # Armellin et al., Table 2 solution 1 (theta, delta, m, n not printed; these are ours).
+    # NOT INDEPENDENT for q_stag (mars_paper_fit was fitted to it) nor fully for V_s+ (V_p from
+    # Table 2's V_s-): docs/derivations.md §2, §4. The closed-form glide of
+    # tests/test_third_party_plugins.py is the independent check of the coupled evaluation.
     # V_s+ 29 808 m/s (1 %), bending 77.78 deg (3 deg), q_stag 1998.3 W/cm^2 (2 %)
     assert row["v_s_plus_m_s"] == pytest.approx(29808.0, rel=0.01)
     assert row["bending_deg"] == pytest.approx(77.78, abs=3.0)
@@ -169,8 +172,10 @@ def test_design_out_of_range_is_bad_input(workdir):
 
 
 def test_table2_solutions_reproduce_the_paper(workdir):
-    # issue 6 acceptance: for Table 2's l, w, r_n, h with theta, delta, m, n chosen within the
-    # bounds to maximize V_s+: V_s+ within 1 %, bending within 3 deg, heating within 2 %
+    # for Table 2's l, w, r_n, h with theta, delta, m, n chosen within the
+    # bounds to maximize V_s+: V_s+ within 1 %, bending within 3 deg, heating within 2 %.
+    # NOT INDEPENDENT: the heating goes through mars_paper_fit, fitted to Table 2's heating, and
+    # V_p was derived from Table 2's V_s- (docs/derivations.md §2, §4)
     result = run_cli("run", "+study=mars_table2", "run.workers=2", "run.progress=false",
                      f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 0, result.stderr

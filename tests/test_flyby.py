@@ -5,9 +5,9 @@ import pytest
 
 from aga_studio.physics.flyby import gravity_assist, half_deflection_rad, heliocentric_speed_m_s
 
-MU_MARS = 4.282837e13  # m^3/s^2, physics_notes.md section 2
+MU_MARS = 4.282837e13  # m^3/s^2, docs/derivations.md §2
 R_MARS = 3396.2e3  # m, equatorial radius
-V_P = 23312.4  # m/s, derived from the paper's V_s- (physics_notes.md section 2)
+V_P = 23312.4  # m/s, derived from the paper's V_s- (docs/derivations.md §2)
 ALPHA = np.radians(102.0)
 
 
@@ -24,7 +24,9 @@ def test_gravity_assist_reproduces_table3_ga_column():
     (6981.8, 78.89, 29857.0), (6692.9, 75.22, 29439.0), (6321.4, 70.69, 28898.0)])
 def test_outgoing_heliocentric_speed_matches_table3_aga_columns(v_inf_plus, bending_deg,
                                                                 v_s_plus_paper):
-    # physics_notes.md section 2: the law of cosines with alpha - delta reproduces Table 3 to 4 m/s
+    # docs/derivations.md §2: the law of cosines with alpha - delta reproduces Table 3 to 4 m/s.
+    # NOT INDEPENDENT: V_P was derived from the same paper's V_s- (Table 2); the independent
+    # checks are the analytic hyperbola tests below
     v_s_plus = heliocentric_speed_m_s(V_P, v_inf_plus, ALPHA - np.radians(bending_deg))
     assert float(v_s_plus) == pytest.approx(v_s_plus_paper, abs=4.0)
 

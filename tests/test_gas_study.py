@@ -18,7 +18,7 @@ def gas_run(tmp_path_factory):
 
 
 def test_default_condition_passes_the_cea_reference_check(gas_run):
-    # physics_notes.md section 6 (CEA with ions): T2, rho2/rho1, Cp, Cp,max, wedge Cp and beta
+    # docs/derivations.md §6 (CEA with ions): T2, rho2/rho1, Cp, Cp,max, wedge Cp and beta
     result = run_cli("check", str(gas_run), cwd=gas_run.parent)
     assert result.returncode == 0, result.stdout
     assert "11 passed, 0 failed" in result.stdout

@@ -100,7 +100,7 @@ def test_constant_lift_to_drag_glide_is_the_closed_form(env, workdir, cache):
     best = minimize_scalar(lambda t: -closed_form_v_s_plus(config, row.altitude_m, l_over_d, t)[0],
                            bounds=(grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]),
                            method="bounded", options={"xatol": 1e-12})
-    # acceptance (issue 10): V_s+ within 1e-6 relative of the closed-form glide
+    # V_s+ within 1e-6 relative of the closed-form glide (docs/derivations.md §3)
     assert row.v_s_plus_m_s == pytest.approx(-best.fun, rel=1e-6)
     # and at the run's own arc angle, every patched-conic quantity agrees
     v_s, v_inf_out, bending = closed_form_v_s_plus(config, row.altitude_m, l_over_d,

@@ -1,6 +1,6 @@
 """Patched-conic gravity assist in the plane of the flyby (no atmosphere).
 
-Conventions (physics_notes.md section 2 of the project's reference notes, derived from the paper's
+Conventions (docs/derivations.md §2, derived from the paper's
 Tables 2-3): the approach angle alpha is the angle between the incoming hyperbolic excess velocity
 V_inf- and the planet's heliocentric velocity V_p; a bending delta turns V_inf toward V_p, so the
 outgoing angle is alpha - delta. Heliocentric speed V_s = |V_p + V_inf|.

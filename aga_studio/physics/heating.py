@@ -73,7 +73,7 @@ class RadiativeCorrelation:
         return np.interp(speed_m_s, self.table_speed_m_s, self.table_f)
 
 
-# Earth air, as the paper quotes it (Eq. 11) and physics_notes.md section 5 tabulates it
+# Earth air, as the paper quotes it (Eq. 11) and docs/derivations.md §5 tabulates it
 # (Tauber & Sutton, J. Spacecraft Rockets 28(1), 1991).
 TAUBER_SUTTON_EARTH = RadiativeCorrelation(
     name="tauber_sutton_earth",
@@ -90,7 +90,7 @@ TAUBER_SUTTON_EARTH = RadiativeCorrelation(
              1780, 2040),
 )
 
-# Mars CO2/N2 from the same Tauber & Sutton paper (physics_notes.md section 5): constant a.
+# Mars CO2/N2 from the same Tauber & Sutton paper (docs/derivations.md §5): constant a.
 TAUBER_SUTTON_MARS = RadiativeCorrelation(
     name="tauber_sutton_mars",
     coefficient=2.35e4,

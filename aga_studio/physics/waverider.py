@@ -41,7 +41,7 @@ import numpy as np
 
 from .mesh import BASE, LEADING_EDGE, LOWER, NOSE, UPPER, PanelMesh, triangle_geometry
 
-#: Vehicle density of the paper (section IV; physics notes section 1), kg/m^3.
+#: Vehicle density of the paper (section IV; docs/derivations.md §1), kg/m^3.
 DEFAULT_DENSITY_KG_M3 = 80.0
 
 #: Default resolution. Doubling each of these changes volume, wetted and planform area by < 0.5 %

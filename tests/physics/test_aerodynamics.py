@@ -3,7 +3,7 @@ tests/physics/panel_reference.py is the oracle of the vectorized method).
 
 Exact references: the perfect-gas oblique shock and Prandtl-Meyer expansion of
 aga_studio.physics.gas.perfect_gas (exact theta-beta-M relation and nu(M)); the modified-Newtonian
-sphere C_D = C_p,max / 2 on the frontal area (physics notes, section 7: Anderson, Hypersonic and
+sphere C_D = C_p,max / 2 on the frontal area (docs/derivations.md §7: Anderson, Hypersonic and
 High-Temperature Gas Dynamics, section 3.3); the laminar flat-plate integral of paper Eq. 6.
 The perfect gas keeps the file fast (no CEA).
 """
@@ -145,7 +145,7 @@ def test_wedge_panels_reproduce_exact_oblique_shock_and_expansion(tables, alpha_
     lower = mesh.region == LOWER
     upper_face = (mesh.region == UPPER) & (mesh.normals[:, 2] > 0.5)
     exact_lower = GAS.oblique_shock(V, RHO, T, math.radians(theta_w + alpha_deg)).cp
-    # exact perfect-gas shock: within 0.1 % (acceptance, issue 5)
+    # exact perfect-gas shock: within 0.1 %
     np.testing.assert_allclose(cp[0, lower], exact_lower, rtol=1e-3)
     up = theta_w - alpha_deg
     if up > 0:
@@ -205,7 +205,7 @@ def test_sphere_newtonian_drag_is_half_cp_max(tables):
     alpha = np.radians([0.0, 37.0, 90.0, 180.0, -123.0])
     res = panel_aerodynamics(mesh, tables, alpha, opts, reference_area_m2=math.pi,
                              moment_reference_m=(0.0, 0.0, 0.0))
-    # physics notes section 7: C_D = C_p,max / 2 on the frontal area; 1 % (issue 5 acceptance)
+    # docs/derivations.md §7: C_D = C_p,max / 2 on the frontal area; 1 %
     np.testing.assert_allclose(res.cd, 0.5 * tables.cp_max, rtol=1e-2)
     assert np.all(np.abs(res.cl) < 1e-2 * res.cd)
     assert np.all(np.abs(res.cm) < 1e-2 * res.cd)  # forces pass through the centre
@@ -291,8 +291,9 @@ def test_leading_edge_running_length_choice(tables, small_waverider):
 
 
 def test_polar_converges_with_mesh_resolution():
-    # issue 5 acceptance: < 1 % change in (L/D)_max when the resolution doubles; paper-like
-    # condition (physics notes 1-4: h = 30 km in mars_paper_fit, V = sqrt(V_inf^2 + 2 mu / r))
+    # < 1 % change in (L/D)_max when the resolution doubles; paper-like
+    # condition (docs/derivations.md §1-§4: h = 30 km in mars_paper_fit,
+    # V = sqrt(V_inf^2 + 2 mu / r))
     tab = build_tables(GAS, 11180.4, 4.22e-4, 209.1)
     alpha = np.radians(np.linspace(0.0, 12.0, 49))
     best = []

@@ -1,6 +1,6 @@
-"""Gas models (issue 4): NASA CEA equilibrium and perfect gas, tables and their cache.
+"""Gas models: NASA CEA equilibrium and perfect gas, tables and their cache.
 
-Reference numbers are copied from the project's shared physics notes (physics_notes.md §6,
+Reference numbers are copied from docs/derivations.md (§6,
 "Equilibrium shock reference values", NASA CEA with ions, confirmed by an independent Cantera
 solve within 0.1 %) and from high-precision evaluations noted where they are used.
 """
@@ -24,7 +24,7 @@ from aga_studio.physics.gas import (
 from aga_studio.physics.gas import perfect_gas as pg
 from aga_studio.physics.gas import tables as tb
 
-# physics_notes.md §6 freestream: 95.3 % CO2 / 2.7 % N2 / 1.6 % Ar, T = 200 K, rho = 5.0e-4
+# docs/derivations.md §6 freestream: 95.3 % CO2 / 2.7 % N2 / 1.6 % Ar, T = 200 K, rho = 5.0e-4
 V, RHO1, T1 = 11200.0, 5.0e-4, 200.0
 DEG = math.pi / 180.0
 
@@ -58,7 +58,7 @@ def rel(a, b):
 
 def test_freestream_pressure_from_normalized_mars_mixture(eq_gas):
     fs = eq_gas.freestream(V, RHO1, T1)
-    assert rel(fs.p, 19.11) < 1e-3  # physics_notes.md §6: p_inf ≈ 19.11 Pa
+    assert rel(fs.p, 19.11) < 1e-3  # docs/derivations.md §6: p_inf ≈ 19.11 Pa
     # mole fractions in percent give the same (normalized) gas
     again = CEAEquilibriumGas(composition={"CO2": 95.3, "N2": 2.7, "Ar": 1.6})
     assert rel(again.gas_constant, eq_gas.gas_constant) < 1e-12
@@ -67,7 +67,7 @@ def test_freestream_pressure_from_normalized_mars_mixture(eq_gas):
 
 def test_equilibrium_normal_shock_acceptance(eq_gas):
     ns = eq_gas.normal_shock(V, RHO1, T1)
-    # physics_notes.md §6 (issue 4 §6 tolerances)
+    # docs/derivations.md §6
     assert rel(ns.t2, 10835.0) < 0.01
     assert rel(ns.rho_ratio, 17.38) < 0.01
     assert rel(ns.cp_normal, 1.885) < 0.005
@@ -81,7 +81,7 @@ def test_equilibrium_normal_shock_acceptance(eq_gas):
 
 def test_equilibrium_stagnation_acceptance(eq_gas):
     st = eq_gas.stagnation(V, RHO1, T1)
-    assert rel(st.cp_max, 1.943) < 0.01  # physics_notes.md §6
+    assert rel(st.cp_max, 1.943) < 0.01  # docs/derivations.md §6
     assert eq_gas.cp_max(V, RHO1, T1) == st.cp_max
     ns = eq_gas.normal_shock(V, RHO1, T1)
     assert st.h0 == pytest.approx(ns.h2 + 0.5 * ns.u2**2, rel=1e-12)
@@ -90,13 +90,13 @@ def test_equilibrium_stagnation_acceptance(eq_gas):
 
 def test_without_ions_is_much_hotter():
     ns = CEAEquilibriumGas(ions=False).normal_shock(V, RHO1, T1)
-    assert rel(ns.t2, 17000.0) < 0.01  # physics_notes.md §6: ≈ 17 000 K without ions
-    assert rel(ns.rho_ratio, 12.0) < 0.01  # physics_notes.md §6: ≈ 12.0
+    assert rel(ns.t2, 17000.0) < 0.01  # docs/derivations.md §6: ≈ 17 000 K without ions
+    assert rel(ns.rho_ratio, 12.0) < 0.01  # docs/derivations.md §6: ≈ 12.0
 
 
 @pytest.mark.parametrize(
     "theta_deg, cp_ref, beta_ref_deg, t2_ref",
-    # physics_notes.md §6 tangent-wedge table
+    # docs/derivations.md §6 tangent-wedge table
     [(5.0, 0.01765, 5.81, 833.0), (10.0, 0.06625, 10.99, 1927.0), (20.0, 0.2461, 21.08, 2874.0)],
 )
 def test_equilibrium_tangent_wedge_acceptance(
@@ -151,7 +151,7 @@ def test_cold_freestream_below_thermo_range(eq_gas):
 
 
 def test_ion_fallback_only_where_cold():
-    # ions-on CEA fails at low post-shock temperature (physics_notes.md §6); the ion-free
+    # ions-on CEA fails at low post-shock temperature (docs/derivations.md §6); the ion-free
     # answer is used there and agrees with an ion-free model
     slow = 2000.0  # T2 ≈ 1800 K
     with_ions = CEAEquilibriumGas().normal_shock(slow, RHO1, T1)
@@ -256,16 +256,16 @@ def test_perfect_gas_normal_shock(pg_gas):
     fs = pg_gas.freestream(V, RHO1, T1)
     ns = pg_gas.normal_shock(V, RHO1, T1)
     m = fs.mach
-    assert rel(m, 50.4) < 0.002  # physics_notes.md §6: M_inf ≈ 50.4 at gamma = 1.29
+    assert rel(m, 50.4) < 0.002  # docs/derivations.md §6: M_inf ≈ 50.4 at gamma = 1.29
     assert ns.cp_normal == pytest.approx(4.0 / 2.29 * (1.0 - 1.0 / m**2), rel=1e-12)
-    assert rel(ns.cp_normal, 1.746) < 0.001  # physics_notes.md §6
-    assert rel(ns.rho_ratio, 7.9) < 0.01  # physics_notes.md §6
-    assert rel(ns.t2, 72000.0) < 0.02  # physics_notes.md §6: T2 ≈ 72 000 K
+    assert rel(ns.cp_normal, 1.746) < 0.001  # docs/derivations.md §6
+    assert rel(ns.rho_ratio, 7.9) < 0.01  # docs/derivations.md §6
+    assert rel(ns.t2, 72000.0) < 0.02  # docs/derivations.md §6: T2 ≈ 72 000 K
 
 
 def test_perfect_gas_pitot(pg_gas):
     st = pg_gas.stagnation(V, RHO1, T1)
-    assert rel(st.cp_max, 1.877) < 0.001  # physics_notes.md §6 (gamma = 1.29)
+    assert rel(st.cp_max, 1.877) < 0.001  # docs/derivations.md §6 (gamma = 1.29)
     # Rayleigh pitot = normal shock followed by isentropic compression of the subsonic gas
     g = 1.29
     ns = pg_gas.normal_shock(V, RHO1, T1)

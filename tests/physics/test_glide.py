@@ -1,8 +1,8 @@
-"""Equilibrium-glide AGA (paper Eq. 1, section IV; physics_notes.md section 3).
+"""Equilibrium-glide AGA (paper Eq. 1, section IV; docs/derivations.md §3).
 
-References are analytic (the constant-L/D closed form of physics_notes.md section 3), independent
+References are analytic (the constant-L/D closed form of docs/derivations.md §3), independent
 numerics (scipy solve_ivp on dV/dtheta of Eq. 1, brute-force exit searches) and flyby.py's pure
-gravity assist. Scenario numbers: physics_notes.md sections 1-2 and 4.
+gravity assist. Scenario numbers: docs/derivations.md §1, §2, §4.
 """
 
 import math
@@ -19,13 +19,13 @@ from aga_studio.physics.glide import (
 )
 from aga_studio.physics.heating import stagnation_heating
 
-MU_MARS = 4.282837e13  # m^3/s^2, physics_notes.md section 2
+MU_MARS = 4.282837e13  # m^3/s^2, docs/derivations.md §2
 R_MARS = 3396.2e3  # m
-V_P = 23312.4  # m/s, derived from the paper's V_s- (physics_notes.md section 2)
+V_P = 23312.4  # m/s, derived from the paper's V_s- (docs/derivations.md §2)
 ALPHA = math.radians(102.0)  # paper section IV
 V_INF = 10000.0  # m/s
 H = 30.0e3  # m, Table 2 Soln 1 altitude
-RHO = 6.84e-3 * math.exp(-H / 10.77e3)  # mars_paper_fit (physics_notes.md section 4)
+RHO = 6.84e-3 * math.exp(-H / 10.77e3)  # mars_paper_fit (docs/derivations.md §4)
 R = R_MARS + H
 GR = MU_MARS / R  # g r
 V0 = math.sqrt(V_INF**2 + 2 * GR)
@@ -40,7 +40,7 @@ def glide(polar, mass=20000.0, area=60.0, **kwargs):
 
 
 def closed_form_speed(theta_rad, lift_to_drag):
-    """physics_notes.md section 3: V^2 - g r = (V0^2 - g r) exp(-2 theta / (L/D))."""
+    """docs/derivations.md §3: V^2 - g r = (V0^2 - g r) exp(-2 theta / (L/D))."""
     return np.sqrt(GR + (V0**2 - GR) * np.exp(-2.0 * theta_rad / lift_to_drag))
 
 
@@ -57,7 +57,7 @@ def test_constant_lift_to_drag_matches_closed_form(lift_to_drag):
     result = glide(constant_lift_to_drag_polar(lift_to_drag))
     hist = result.history
     expected = closed_form_speed(np.radians(hist.arc_angle_deg), lift_to_drag)
-    # issue 6 acceptance: within 1e-6 relative at every history point, and at the exit
+    # within 1e-6 relative at every history point, and at the exit
     np.testing.assert_allclose(hist.speed_m_s, expected, rtol=1e-6)
     assert result.exit_speed_m_s == pytest.approx(
         float(closed_form_speed(math.radians(result.atmospheric_bending_deg), lift_to_drag)),

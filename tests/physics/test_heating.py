@@ -3,10 +3,10 @@
 Numbers copied from the project's reference material (never read at test time):
 - Table 2 of the paper: stagnation heating 1998.3 / 1311.4 / 741 W/cm^2 for
   (r_n, h) = (0.10 m, 30 km), (0.21 m, 32.64 km), (0.30 m, 40 km);
-- physics_notes.md section 4: the `mars_paper_fit` atmosphere rho = 6.84e-3 exp(-h / 10.77 km),
+- docs/derivations.md §4: the `mars_paper_fit` atmosphere rho = 6.84e-3 exp(-h / 10.77 km),
   T = 209.28 K, emissivity 0.85, giving 1987 / 1310.5 / 740.4 W/cm^2, wall temperatures
   ~4500 / 4060 / 3520 K, Soln 1 ~1677 convective + ~310 radiative;
-- physics_notes.md sections 1-2: UHTC c_p = 795 J/(kg K), T_max = 3033 K; Mars mu, R.
+- docs/derivations.md §1-§2: UHTC c_p = 795 J/(kg K), T_max = 3033 K; Mars mu, R.
 """
 
 import math
@@ -17,18 +17,18 @@ from scipy.optimize import brentq
 
 from aga_studio.physics import heating as ht
 
-MU_MARS = 4.282837e13  # m^3/s^2, physics_notes.md section 2
-R_MARS = 3396.2e3  # m, equatorial radius, physics_notes.md section 2
+MU_MARS = 4.282837e13  # m^3/s^2, docs/derivations.md §2
+R_MARS = 3396.2e3  # m, equatorial radius, docs/derivations.md §2
 V_INF = 10000.0  # m/s, paper section IV
-EMISSIVITY = 0.85  # physics_notes.md section 4 (the paper does not state it)
+EMISSIVITY = 0.85  # docs/derivations.md §4 (the paper does not state it)
 CP_UHTC = 795.0  # J/(kg K), paper section II.D
 T_MAX_UHTC = 3033.0  # K, paper section II.D
-T_INF = 209.28  # K, isothermal mars_paper_fit temperature (physics_notes.md section 4)
+T_INF = 209.28  # K, isothermal mars_paper_fit temperature (docs/derivations.md §4)
 CP_INF_CO2 = 750.0  # J/(kg K), approximate ideal-gas c_p of the Mars mixture near 210 K
 
 
 def paper_fit_density(h_m):
-    return 6.84e-3 * np.exp(-h_m / 10.77e3)  # physics_notes.md section 4
+    return 6.84e-3 * np.exp(-h_m / 10.77e3)  # docs/derivations.md §4
 
 
 def entry_speed(h_m):
@@ -50,10 +50,13 @@ TABLE2 = [  # r_n m, h m, paper q W/cm^2, notes q W/cm^2, notes T_w K
 
 @pytest.mark.parametrize(("r_n", "h", "q_paper", "q_notes", "t_notes"), TABLE2)
 def test_table2_stagnation_heating(r_n, h, q_paper, q_notes, t_notes):
+    # NOT INDEPENDENT: the mars_paper_fit atmosphere was fitted to these Table 2 heating values
+    # (docs/derivations.md §4), so agreement with q_paper checks consistency, not the model. The
+    # correlations themselves are checked against their published forms in the tests above.
     result = table2_heating(r_n, h)
     q = float(result.q_total_w_cm2)
-    assert q == pytest.approx(q_paper, rel=0.02)  # issue 6 acceptance: Table 2 within 2 %
-    assert q == pytest.approx(q_notes, rel=0.005)  # physics_notes.md section 4 (rounded values)
+    assert q == pytest.approx(q_paper, rel=0.02)  # Table 2 within 2 %
+    assert q == pytest.approx(q_notes, rel=0.005)  # docs/derivations.md §4 (rounded values)
     assert float(result.wall_temperature_k) == pytest.approx(t_notes, abs=30.0)  # "about"
     # Radiative share: "about 15 %" (notes section 4); loosely 10-25 % for all three.
     assert 0.10 < float(result.q_rad_w_cm2) / q < 0.25
@@ -64,7 +67,7 @@ def test_table2_stagnation_heating(r_n, h, q_paper, q_notes, t_notes):
 
 def test_table2_soln1_split_and_freestream_enthalpy():
     result = table2_heating(0.10, 30.0e3)
-    # physics_notes.md section 4: Soln 1 ~1677 convective + ~310 radiative W/cm^2
+    # docs/derivations.md §4: Soln 1 ~1677 convective + ~310 radiative W/cm^2
     assert float(result.q_conv_w_cm2) == pytest.approx(1677.0, rel=0.005)
     assert float(result.q_rad_w_cm2) == pytest.approx(310.0, rel=0.01)
     # h_inf = c_p,inf T_inf instead of 0 moves the flux by < 0.05 % (module docstring's claim).

@@ -1,7 +1,7 @@
 """Tests of the power-law waverider geometry (paper section II.B, Eq. 3) and its panel mesh.
 
 Reference numbers come from the paper (aerogravity_assist_paper.md section II.B: planform area
-S_p = w l / (n + 1), Eq. 3) and from issue 3 (tolerances: 0.5 % on planform area, volume by
+S_p = w l / (n + 1), Eq. 3) (tolerances: 0.5 % on planform area, volume by
 quadrature and refinement); they are copied here, nothing is read from the shared folder.
 """
 
@@ -24,8 +24,8 @@ from aga_studio.physics.waverider import (
     build_waverider,
 )
 
-# Paper's design space (section IV; issue 3): l 15-20 m, w 4-10 m, theta 4-6 deg, delta 6-20 deg,
-# m 0.1-0.9, n 0.1-0.9, r_n 0.10-0.30 m.
+# Paper's design space (section IV; docs/derivations.md §1): l 15-20 m, w 4-10 m, theta 4-6 deg,
+# delta 6-20 deg, m 0.1-0.9, n 0.1-0.9, r_n 0.10-0.30 m (derived from Table 2, §1).
 SHARP_SHAPES = [
     # (l, w, theta, delta, m, n)
     (
@@ -67,7 +67,7 @@ def test_planform_area_matches_analytic(shape):
     length, w, *_, n = shape
     s_p = w * length / (n + 1.0)  # paper section II.B
     assert s.reference_area_m2 == pytest.approx(s_p, rel=1e-12)
-    # issue 3 item 5: mesh planform within 0.5 % of S_p for sharp shapes
+    # mesh planform within 0.5 % of S_p for sharp shapes
     assert abs(s.planform_area_m2 / s_p - 1.0) < 0.005
     assert abs(s.mesh.planform_area_m2 - s.planform_area_m2) == 0.0
 
@@ -77,7 +77,7 @@ def test_volume_matches_independent_quadrature(shape):
     s = build_waverider(*shape, nose_radius_m=0.0)
     v_ref = _paper_volume_quadrature(*shape)
     assert v_ref > 0.0
-    # issue 3 item 8: divergence-theorem volume within 0.5 % of the quadrature of Eq. 3
+    # divergence-theorem volume within 0.5 % of the quadrature of Eq. 3
     assert abs(s.volume_m3 / v_ref - 1.0) < 0.005
     # and the mass uses the paper's 80 kg/m^3 (section IV) by default
     assert s.mass_kg == pytest.approx(80.0 * s.volume_m3, rel=1e-12)
@@ -233,8 +233,8 @@ def test_volume_grows_with_nose_radius():
 
 
 def test_bluntness_beyond_the_body_thickness_is_infeasible():
-    """r_n above half the sharp body's centreline base thickness l tan(theta) / 2 is refused (issue
-    11: r_n = 50 m on a 4 m wide body was 'feasible' with 4e5 m^3); the limit is the sharp body's
+    """r_n above half the sharp body's centreline base thickness l tan(theta) / 2 is refused (r_n =
+    50 m on a 4 m wide body used to be 'feasible' with 4e5 m^3); the limit is the sharp body's
     own geometry: thickness x f(0) = x tan(theta) at the centreline (module docstring)."""
     length, theta = 20.0, 5.0
     limit = 0.5 * length * math.tan(math.radians(theta))  # 0.875 m
