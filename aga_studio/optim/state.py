@@ -144,11 +144,15 @@ def run(
     checkpoint_path: str | os.PathLike[str] | None = None,
     on_iteration: Callable[[Optimizer, IterationInfo], None] | None = None,
 ) -> Optimizer:
-    """Ask, evaluate the whole batch, tell, until ``optimizer.iteration == n_iterations``.
+    """The one driver of every population optimizer: ask, evaluate the whole batch, tell, until
+    ``optimizer.iteration == n_iterations`` (the studies and the tests all run engines through it).
 
     ``n_iterations`` is the total, not "more": with ``checkpoint_path`` set, the state is saved
     after every iteration, and an existing checkpoint is loaded first, so a killed run restarted
     with the same arguments continues and ends exactly where an uninterrupted run ends.
+    ``on_iteration`` (history, metrics, progress) runs after each tell and *before* that
+    iteration's checkpoint: whatever it saves is never behind the checkpoint, at most one
+    iteration ahead (a resume drops what is ahead of ``optimizer.iteration``).
     """
     if checkpoint_path is not None and Path(checkpoint_path).exists():
         optimizer.load_state(load_state(checkpoint_path))
@@ -156,8 +160,6 @@ def run(
         X = optimizer.ask()
         F, violation = evaluate(X)
         optimizer.tell(X, F, violation)
-        if checkpoint_path is not None:
-            save_state(checkpoint_path, optimizer.state_dict())
         if on_iteration is not None:
             info = IterationInfo(
                 iteration=optimizer.iteration,
@@ -167,4 +169,6 @@ def run(
                 violation=np.asarray(violation, dtype=float).reshape(-1),
             )
             on_iteration(optimizer, info)
+        if checkpoint_path is not None:
+            save_state(checkpoint_path, optimizer.state_dict())
     return optimizer

@@ -7,19 +7,24 @@ at the glide's entry speed.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
 from pydantic import Field
 
 from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.problem import check_altitudes
 from aga_studio.builtin.studies.aero_polar import polar_summary
 from aga_studio.builtin.studies.common import condition_tables, flight_condition
 from aga_studio.contracts import (
     AerodynamicsModel,
+    AtmosphereModel,
     GeometryModel,
     HeatingModel,
+    Planet,
+    Plugin,
     PluginParams,
     Study,
     StudyContext,
@@ -50,6 +55,14 @@ class MarsParametricStudy(Study):
     params: MarsParametricParams
     summary = "paper section III: L/D vs alpha for altitude, length and bluntness; Table 1 trends"
     tables = ("parametric_polar", "parametric_summary")
+
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        atmosphere = models.get("atmosphere")
+        if isinstance(atmosphere, AtmosphereModel):
+            altitudes = [self.params.altitude_m, *self.params.altitudes_m]
+            check_altitudes(atmosphere, planet, min(altitudes), max(altitudes),
+                            "study.altitudes_m")
 
     def _cases(self) -> Iterator[tuple[str, dict[str, float], float]]:
         """(series, design variables changed from the geometry block, altitude) of each case."""

@@ -42,7 +42,9 @@ from aga_studio.contracts import (
 )
 from aga_studio.errors import RunFailed
 from aga_studio.optim import metrics
-from aga_studio.optim.state import load_state, save_state
+from aga_studio.optim.state import IterationInfo, load_state, save_state
+from aga_studio.optim.state import Optimizer as BatchOptimizer
+from aga_studio.optim.state import run as run_population
 
 OBJECTIVES = ("v_s_plus_m_s", "q_stag_w_cm2")  # maximized, minimized
 
@@ -120,15 +122,11 @@ class MarsParetoStudy(Study):
             shutil.rmtree(state_dir)  # a fresh run never continues an old state by accident
         state_dir.mkdir(parents=True, exist_ok=True)
         engine = plugin.create(lower, upper, 2, context.seed, state_dir)
-        checkpoint = state_dir / "checkpoint.npz"
         history_path = state_dir / "history.npz"
         population_path = state_dir / "population.npz"  # the last batch asked, for its rows
-        history: list[dict] = []
-        if run.resume and checkpoint.exists():
-            engine.load_state(load_state(checkpoint))
-            # a kill between the two saves leaves one history row ahead of the checkpoint
-            history = [h for h in _load_history(history_path)
-                       if h["iteration"] <= engine.iteration]
+        # a resume keeps the history; rows ahead of the checkpoint (a kill between the saves)
+        # are dropped when their iteration is redone, or at the end
+        history = _load_history(history_path) if run.resume else []
         reference = np.array([-p.hypervolume_reference.v_s_plus_m_s,
                               p.hypervolume_reference.q_stag_w_cm2])
         reference_front = _reference_front(p.reference_front_csv)
@@ -137,29 +135,30 @@ class MarsParetoStudy(Study):
             designs = [problem.point(x) for x in X]
             return _objectives(evaluator.evaluate_many(designs, workers=run.workers))
 
-        bar = tqdm(total=p.iterations, initial=engine.iteration, desc="mars_pareto",
-                   unit="it", disable=not run.progress)
-        started = time.perf_counter()
-        while engine.iteration < p.iterations:
-            X = engine.ask()
-            F, violation = evaluate(X)
-            engine.tell(X, F, violation)
+        bar = tqdm(total=p.iterations, desc="mars_pareto", unit="it", disable=not run.progress)
+
+        def record(engine: BatchOptimizer, info: IterationInfo) -> None:
+            """History and the batch's designs, saved before the driver's checkpoint."""
             _, front = engine.front()
             hv = metrics.hypervolume(front, reference) if len(front) else 0.0
             igd = (metrics.igd_plus(front, reference_front) if reference_front is not None
                    and len(front) else math.nan)
-            history.append({"iteration": engine.iteration, "evaluations": engine.n_evaluations,
-                            "feasible_fraction": float(np.mean(violation <= 0)),
+            history[:] = [h for h in history if h["iteration"] < info.iteration]
+            history.append({"iteration": info.iteration, "evaluations": info.n_evaluations,
+                            "feasible_fraction": info.feasible_fraction,
                             "front_size": len(front), "hypervolume": hv, "igd_plus": igd})
-            # checkpoint after the history, so that both describe the same iteration
             _save_history(history_path, history)
-            save_state(population_path, {"x": np.asarray(X, dtype=float)})
-            save_state(checkpoint, engine.state_dict())
-            bar.set_postfix(evals=engine.n_evaluations,
-                            feasible=f"{history[-1]['feasible_fraction']:.0%}",
+            save_state(population_path, {"x": np.asarray(info.X, dtype=float)})
+            bar.n = info.iteration
+            bar.set_postfix(evals=info.n_evaluations, feasible=f"{info.feasible_fraction:.0%}",
                             hv=f"{hv:.4g}")
-            bar.update(1)
+            bar.refresh()
+
+        started = time.perf_counter()
+        run_population(engine, evaluate, p.iterations, state_dir / "checkpoint.npz",
+                       on_iteration=record)
         bar.close()
+        history = [h for h in history if h["iteration"] <= engine.iteration]
         elapsed = time.perf_counter() - started
         context.write_table("history", pd.DataFrame(history))
         population = self._write_population(context, evaluator, population_path)
