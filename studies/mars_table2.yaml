@@ -7,6 +7,7 @@ defaults:
   - /aerodynamics@_global_.aerodynamics: hab
   - /heating@_global_.heating: tauber_sutton
   - /dynamics@_global_.dynamics: equilibrium_glide
+  - /optimizer@_global_.optimizer: mopso
   - override /atmosphere@_global_.atmosphere: mars_paper_fit
 
 study:
@@ -18,8 +19,7 @@ study:
   vehicle_density_kg_m3: 80.0
   alpha_deg: [0.0, 2.0, 4.0, 6.0, 8.0, 10.0, 13.0, 17.0, 22.0, 30.0]   # polar angles
   table_altitude_step_m: 250.0
-  population: 10
-  generations: 25
+  iterations: 20                      # x the swarm's 50 particles: 1000 evaluations a solution
   bounds: {theta_deg: [4.0, 6.0], delta_deg: [6.0, 20.0], m: [0.1, 0.9], n: [0.1, 0.9]}
   solutions:   # Armellin et al., Table 2
     - {label: soln1, length_m: 20.0, width_m: 4.1509, nose_radius_m: 0.10, altitude_m: 30000.0,

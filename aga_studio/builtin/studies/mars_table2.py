@@ -2,20 +2,21 @@
 
 Table 2 prints l, w, r_n and h of its three Pareto-selected vehicles but not theta, delta, m, n.
 For each solution this study searches theta, delta, m, n within the design bounds for the largest
-V_s+ (differential evolution, seeded), as the optimizer would have, and compares V_s+, bending,
-(L/D)_max and the stagnation heating with the paper.
+V_s+ with the configured optimizer (the particle swarm by default, one objective, seeded; through
+the same driver as mars_pareto, checkpointed per solution), as the paper's optimizer would have,
+and compares V_s+, bending, (L/D)_max and the stagnation heating with the paper.
 """
 
 from __future__ import annotations
 
 import math
+import shutil
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from pydantic import Field
-from scipy.optimize import differential_evolution
 from tqdm import tqdm
 
 from aga_studio.builtin.evaluation import EvaluationParams, build_evaluator
@@ -23,12 +24,15 @@ from aga_studio.builtin.problem import DesignProblem, check_altitudes
 from aga_studio.contracts import (
     AtmosphereModel,
     GeometryModel,
+    Optimizer,
     Planet,
     Plugin,
     PluginParams,
     Study,
     StudyContext,
 )
+from aga_studio.errors import RunFailed
+from aga_studio.optim.state import run as run_population
 
 SHAPE_VARIABLES = ("theta_deg", "delta_deg", "m", "n")
 
@@ -49,8 +53,8 @@ class MarsTable2Params(EvaluationParams):
     solutions: list[Table2Solution] = Field(min_length=1)
     bounds: dict[str, tuple[float, float]] = Field(
         description="search bounds of theta_deg, delta_deg, m, n (paper section IV)")
-    population: int = Field(10, ge=4, le=100, description="population per variable")
-    generations: int = Field(25, ge=1, le=1000)
+    iterations: int = Field(20, ge=1, le=10000, description="iterations of the optimizer "
+                            "(its batch size is the optimizer's: optimizer.particles, ...)")
 
 
 class MarsTable2Study(Study):
@@ -89,31 +93,44 @@ class MarsTable2Study(Study):
     def run(self, context: StudyContext) -> None:
         p = self.params
         evaluator = build_evaluator(context, p, [s.altitude_m for s in p.solutions])
-        bounds = [p.bounds[name] for name in SHAPE_VARIABLES]
+        lower = np.array([p.bounds[name][0] for name in SHAPE_VARIABLES])
+        upper = np.array([p.bounds[name][1] for name in SHAPE_VARIABLES])
+        plugin = context.load_model("optimizer")
+        assert isinstance(plugin, Optimizer)  # the registry checked the contract
+        state_root = context.run_dir / "optimizer_state"
+        if not context.run_options.resume and state_root.exists():
+            shutil.rmtree(state_root)  # a fresh run never continues an old state by accident
         rows = []
         for solution in tqdm(p.solutions, desc="Table 2 solutions",
                              disable=not context.run_options.progress):
             fixed = {"length_m": solution.length_m, "width_m": solution.width_m,
                      "nose_radius_m": solution.nose_radius_m, "altitude_m": solution.altitude_m}
 
-            evaluations: list[int] = []
-
-            def objective(x, fixed=fixed, evaluations=evaluations):  # x: (4, N), vectorized
-                designs = [{**fixed, **dict(zip(SHAPE_VARIABLES, column, strict=True))}
-                           for column in np.asarray(x).T]
-                evaluations.append(len(designs))
+            def evaluate(X: np.ndarray, fixed: dict[str, float] = fixed
+                         ) -> tuple[np.ndarray, np.ndarray]:
+                designs = [{**fixed, **dict(zip(SHAPE_VARIABLES, map(float, x), strict=True))}
+                           for x in X]
                 results = evaluator.evaluate_many(designs, workers=context.run_options.workers)
-                # infeasible designs rank below every feasible one, by their violation
-                return np.array([-r["v_s_plus_m_s"] if r["feasible"] else 1e6 * (1 + r[
-                    "violation"]) for r in results])
+                # one objective, -V_s+; infeasible designs are ranked by their violation
+                F = np.array([[-r["v_s_plus_m_s"] if r["feasible"] else math.nan]
+                              for r in results])
+                violation = np.array([0.0 if r["feasible"] else max(float(r["violation"]), 1e-12)
+                                      for r in results])
+                return F, violation
 
-            best = differential_evolution(objective, bounds, popsize=p.population,
-                                          maxiter=p.generations, seed=context.seed, tol=1e-8,
-                                          polish=False, vectorized=True, updating="deferred")
-            design = {**fixed, **dict(zip(SHAPE_VARIABLES, best.x, strict=True))}
+            state_dir = state_root / solution.label
+            state_dir.mkdir(parents=True, exist_ok=True)
+            engine = plugin.create(lower, upper, 1, context.seed, state_dir)
+            run_population(engine, evaluate, p.iterations, state_dir / "checkpoint.npz")
+            X, F = engine.front()
+            if not len(X):
+                raise RunFailed(f"{solution.label}: no feasible design in "
+                                f"{engine.n_evaluations} evaluations")
+            best = X[int(np.argmin(F[:, 0]))]
+            design = {**fixed, **dict(zip(SHAPE_VARIABLES, map(float, best), strict=True))}
             row = evaluator.evaluate(design)[0]
             rows.append({"label": solution.label, **row,
-                         "evaluations": int(sum(evaluations)),
+                         "evaluations": int(engine.n_evaluations),
                          "paper_v_s_plus_m_s": solution.paper_v_s_plus_m_s,
                          "paper_bending_deg": solution.paper_bending_deg,
                          "paper_l_over_d_max": solution.paper_l_over_d_max,
