@@ -282,19 +282,20 @@ class HeatingModel(Plugin):
     arrays broadcast from the inputs."""
 
     @abstractmethod
-    def stagnation(self, density_kg_m3, speed_m_s, nose_radius_m: float,
-                   material: Material) -> HeatingResult:
+    def stagnation(self, density_kg_m3: float | np.ndarray, speed_m_s: float | np.ndarray,
+                   nose_radius_m: float, material: Material) -> HeatingResult:
         """Stagnation point of a nose of radius nose_radius_m (m): convective + radiative."""
 
     @abstractmethod
-    def leading_edge(self, density_kg_m3, speed_m_s, radius_m: float, sweep_rad, x_m,
-                     angle_of_attack_rad: float, material: Material) -> HeatingResult:
+    def leading_edge(self, density_kg_m3: float, speed_m_s: float, radius_m: float,
+                     sweep_rad: np.ndarray, x_m: np.ndarray, angle_of_attack_rad: float,
+                     material: Material) -> HeatingResult:
         """Leading edge of radius radius_m as swept cylinder plus flat plate; sweep_rad and the
         running length x_m (m) are arrays along the edge."""
 
     @abstractmethod
-    def centerline(self, density_kg_m3, speed_m_s, x_m, incidence_rad,
-                   material: Material) -> HeatingResult:
+    def centerline(self, density_kg_m3: float, speed_m_s: float, x_m: float | np.ndarray,
+                   incidence_rad: float | np.ndarray, material: Material) -> HeatingResult:
         """Laminar flat-plate heating along the ventral centerline at distances x_m (m > 0)."""
 
 

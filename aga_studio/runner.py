@@ -145,6 +145,10 @@ def execute(run: ValidatedRun, run_dir: Path, overrides: list[str]) -> dict[str,
     study = run.study.instantiate()
     assert isinstance(study, Study)  # the registry checked the contract
     study.run(context)
+    missing = [name for name in type(study).tables if name not in context.written]
+    if missing:  # Study.tables is the study's promise: a run that breaks it is no result
+        raise RunFailed(f"study {run.spec.study.name!r} did not write the tables it declares: "
+                        f"{', '.join(missing)}")
     final = {**provenance, "status": "complete", "end_time": _now(), "tables": context.written}
     write_json(previous, final)
     return final

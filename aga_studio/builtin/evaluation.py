@@ -29,6 +29,7 @@ import multiprocessing
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Annotated, Any
 
 import numpy as np
@@ -46,6 +47,7 @@ from aga_studio.builtin.plugin_output import (
     check_glide,
     check_heating,
     check_shape,
+    check_tables,
 )
 from aga_studio.builtin.problem import DesignOutOfDomain, DesignProblem
 from aga_studio.contracts import (
@@ -61,6 +63,7 @@ from aga_studio.contracts import (
     Shape,
     StudyContext,
 )
+from aga_studio.errors import RunFailed
 from aga_studio.physics.aerodynamics import fit_drag_polar, max_lift_to_drag
 from aga_studio.physics.flyby import periapsis_speed_m_s
 from aga_studio.physics.gas.tables import FlowTables
@@ -134,16 +137,20 @@ def build_evaluator(context: StudyContext, params: EvaluationParams,
 
     gas = context.load_model("gas")
     assert isinstance(gas, GasModel)
-    grid = AltitudeTableGrid.build(
-        gas, context.atmosphere, scenario, min(servable), max(servable),
-        params.table_altitude_step_m, context.cache_dir, progress=progress)
+    labels = {kind: f"{kind} plugin {context.model_name(kind)!r}"
+              for kind in ("geometry", "gas", "aerodynamics", "heating", "dynamics",
+                           "atmosphere")}
+    try:  # no design can be evaluated without the tables: the run fails, in one line
+        grid = AltitudeTableGrid.build(
+            gas, context.atmosphere, scenario, min(servable), max(servable),
+            params.table_altitude_step_m, context.cache_dir, progress=progress, labels=labels)
+    except PluginOutputError as error:
+        raise RunFailed(str(error)) from None
     bar.close()
     models = {kind: context.load_model(kind) for kind in ("aerodynamics", "heating", "dynamics")}
     assert isinstance(models["aerodynamics"], AerodynamicsModel)
     assert isinstance(models["heating"], HeatingModel)
     assert isinstance(models["dynamics"], DynamicsModel)
-    labels = {kind: f"{kind} plugin {context.model_name(kind)!r}"
-              for kind in ("geometry", "aerodynamics", "heating", "dynamics", "atmosphere")}
     return DesignEvaluator(
         problem=problem, aerodynamics=models["aerodynamics"], heating=models["heating"],
         dynamics=models["dynamics"], atmosphere=context.atmosphere, material=context.material,
@@ -180,16 +187,23 @@ class AltitudeTableGrid:
 
     @classmethod
     def build(cls, gas: GasModel, atmosphere: AtmosphereModel, scenario: Scenario,
-              altitude_min_m: float, altitude_max_m: float, step_m: float, cache_dir,
-              progress: Callable[[int, int], None] | None = None) -> AltitudeTableGrid:
+              altitude_min_m: float, altitude_max_m: float, step_m: float,
+              cache_dir: Path | None, progress: Callable[[int, int], None] | None = None,
+              labels: Mapping[str, str] | None = None) -> AltitudeTableGrid:
+        """Tables at nodes every step_m over the span; PluginOutputError (naming the plugin of
+        `labels`, by kind) when the atmosphere or the gas model returns what its contract does
+        not allow."""
+        labels = {"gas": "gas plugin", "atmosphere": "atmosphere plugin", **(labels or {})}
         count = max(0, int(math.ceil((altitude_max_m - altitude_min_m) / step_m - 1e-9)))
         nodes = np.linspace(altitude_min_m, altitude_max_m, count + 1)
         tables = []
         for index, h in enumerate(nodes):
-            state = atmosphere.state(np.array([h]))
-            tables.append(gas.tables(scenario.entry_speed_m_s(h), float(state.density_kg_m3[0]),
-                                     float(state.temperature_k[0]),
-                                     atmosphere.composition_mole_fraction, cache_dir))
+            state = check_atmosphere(labels["atmosphere"], call_plugin(
+                labels["atmosphere"], atmosphere.state, np.array([h])), float(h))
+            tables.append(check_tables(labels["gas"], call_plugin(
+                labels["gas"], gas.tables, scenario.entry_speed_m_s(h),
+                float(state.density_kg_m3[0]), float(state.temperature_k[0]),
+                atmosphere.composition_mole_fraction, cache_dir)))
             if progress is not None:
                 progress(index + 1, len(nodes))
         return cls(nodes, tables)

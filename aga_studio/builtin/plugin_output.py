@@ -17,6 +17,7 @@ import numpy as np
 from aga_studio.contracts import Shape
 from aga_studio.physics.aerodynamics import AeroCoefficients
 from aga_studio.physics.atmosphere import AtmosphereState
+from aga_studio.physics.gas.tables import FlowTables
 from aga_studio.physics.glide import GlideResult
 from aga_studio.physics.heating import HeatingResult
 
@@ -132,6 +133,18 @@ def check_glide(plugin: str, glide: GlideResult) -> GlideResult:
     for name in ("bending_deg", "atmospheric_bending_deg"):
         _number(plugin, name, getattr(glide, name, None))
     return glide
+
+
+def check_tables(plugin: str, tables: FlowTables) -> FlowTables:
+    """Gas tables: a FlowTables with a finite C_p,max > 0 and detachment angle in (0, 90 deg]."""
+    if not isinstance(tables, FlowTables):
+        raise PluginOutputError(plugin, f"tables returned {type(tables).__name__}, expected "
+                                "FlowTables")
+    _number(plugin, "stagnation.cp_max", tables.cp_max, 0.0, strict=True)
+    theta_max = _number(plugin, "theta_max", tables.theta_max, 0.0, strict=True)
+    if theta_max > math.pi / 2:
+        raise PluginOutputError(plugin, f"theta_max = {theta_max!r} rad: must be <= pi/2")
+    return tables
 
 
 def check_atmosphere(plugin: str, state: AtmosphereState, altitude_m: float) -> AtmosphereState:
