@@ -8,7 +8,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from aga_studio.contracts import Plugin, PluginParams
+from aga_studio.contracts import Plugin, PluginParams, Study
 from aga_studio.errors import UserInputError
 from aga_studio.registry import format_validation_error, plugin_class, plugin_names, validate_params
 
@@ -162,7 +162,7 @@ def validate_config(config: Mapping[str, Any]) -> ValidatedRun:
     study_params = {k: v for k, v in config["study"].items() if k not in ("name", "runner")}
     study = ModelChoice("study", spec.study.runner, study_cls,
                         validate_params(study_cls, study_params, key="study"))
-    if spec.design is not None and not getattr(study_cls, "takes_design", False):
+    if spec.design is not None and not (issubclass(study_cls, Study) and study_cls.takes_design):
         # the design's values are checked against the geometry by the study (Study.check)
         raise UserInputError(f"design: study runner {spec.study.runner!r} takes no design block")
     models = {kind: _model_choice(kind, config[kind])

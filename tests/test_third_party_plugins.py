@@ -184,6 +184,16 @@ def test_nan_plugin_is_a_one_line_exit_1_in_mars_design(env, workdir, cache, ang
     assert not row.feasible and row.infeasible_reason.startswith("aerodynamics plugin 'nan_polar'")
 
 
+@pytest.mark.parametrize("study", ["aero_polar", "mars_parametric"])
+def test_nan_plugin_is_a_one_line_exit_1_in_polar_studies(env, workdir, cache, study):
+    result = run(env, workdir, cache, f"+study={study}", "aerodynamics=nan_polar",
+                 "hydra.run.dir=run")
+    assert result.returncode == 1
+    line = result.stderr.strip()
+    assert len(line.splitlines()) == 1 and "Traceback" not in line
+    assert "aerodynamics plugin 'nan_polar': cd = nan at index (0,): must be finite" in line
+
+
 def test_nan_plugin_gives_infeasible_rows_naming_it_in_mars_pareto(env, workdir, cache):
     # NaN for bodies above 60 m^2 of planform: part of the design space
     result = run(env, workdir, cache, *REDUCED_PARETO, "aerodynamics=nan_polar",

@@ -15,6 +15,12 @@ import pandas as pd
 from pydantic import Field
 
 from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.plugin_output import (
+    PluginOutputError,
+    call_plugin,
+    check_coefficients,
+    check_heating,
+)
 from aga_studio.builtin.problem import check_altitudes
 from aga_studio.builtin.studies.aero_polar import polar_summary
 from aga_studio.builtin.studies.common import condition_tables, flight_condition
@@ -83,6 +89,8 @@ class MarsParametricStudy(Study):
         heating = context.load_model("heating")
         assert isinstance(heating, HeatingModel)
         material = context.material
+        aero_label = f"aerodynamics plugin {context.model_name('aerodynamics')!r}"
+        heating_label = f"heating plugin {context.model_name('heating')!r}"
         n = int(round((p.alpha_max_deg - p.alpha_min_deg) / p.alpha_step_deg))
         alpha_deg = p.alpha_min_deg + p.alpha_step_deg * np.arange(n + 1)
         polars, summaries = [], []
@@ -99,10 +107,16 @@ class MarsParametricStudy(Study):
                                 f"{shape.infeasible_reason}")
             condition = flight_condition(context, altitude, p.v_inf_m_s)
             flow = condition_tables(context, condition)
-            coefficients = aero.polar(shape.mesh, flow, np.radians(alpha_deg),
-                                      reference_area_m2=shape.reference_area_m2)
-            stagnation = heating.stagnation(condition.density_kg_m3, condition.speed_m_s,
-                                            params["nose_radius_m"], material)
+            alpha_rad = np.radians(alpha_deg)
+            try:  # what the plugins return is checked where it is received
+                coefficients = call_plugin(aero_label, aero.polar, shape.mesh, flow, alpha_rad,
+                                           reference_area_m2=shape.reference_area_m2)
+                check_coefficients(aero_label, coefficients, alpha_rad)
+                stagnation = check_heating(heating_label, call_plugin(
+                    heating_label, heating.stagnation, condition.density_kg_m3,
+                    condition.speed_m_s, params["nose_radius_m"], material))
+            except PluginOutputError as error:
+                raise RunFailed(f"{series} case: {error}") from None
             case = {"series": series, "length_m": params["length_m"],
                     "nose_radius_m": params["nose_radius_m"], "altitude_m": altitude}
             polars.append(pd.DataFrame({**case, **coefficients.columns()}))
