@@ -70,6 +70,14 @@ def test_broken_plugin_is_harmless_until_selected(plugin_env, workdir):
     assert "Traceback" not in chosen.stderr and not (workdir / "bad").exists()
 
 
+def test_a_study_that_does_not_write_its_declared_tables_fails(plugin_env, workdir):
+    result = run_cli("run", "+study=forgetful", "hydra.run.dir=run", cwd=workdir,
+                     python=str(plugin_env))
+    assert result.returncode == 1
+    assert ("study 'forgetful' did not write the tables it declares: promised"
+            in result.stderr.strip().splitlines()[-1])
+
+
 def test_a_plugin_that_cannot_be_imported_is_never_unknown(plugin_env, workdir):
     """Its config package sits inside the package that fails to import: the config is still
     listed and selecting it names the plugin, its distribution and the import error."""
