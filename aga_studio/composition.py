@@ -25,6 +25,7 @@ from hydra.plugins.search_path_plugin import SearchPathPlugin
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from aga_studio.contracts import Study
 from aga_studio.errors import UserInputError
 from aga_studio.registry import core_config_dir, plugin_config_search_paths
 from aga_studio.spec import MODEL_GROUPS, ValidatedRun, validate_config
@@ -96,7 +97,7 @@ def expand_sweeps(parsed: list[Override], multirun: bool) -> list[list[str]]:
             key = _PREFIX[override.type] + override.get_key_element()
             choices.append([f"{key}={value}" for value in override.sweep_string_iterator()])
         else:
-            choices.append([override.input_line])
+            choices.append([str(override.input_line)])
     return [list(job) for job in itertools.product(*choices)]
 
 
@@ -136,7 +137,9 @@ def compose_job(loader: Any, job: list[str]) -> dict[str, Any]:
         _check_group_choice(loader, override)
     try:
         cfg = compose(config_name=PRIMARY_CONFIG, overrides=job)
-        return OmegaConf.to_container(cfg, resolve=True)
+        container = OmegaConf.to_container(cfg, resolve=True)
+        assert isinstance(container, dict)  # the primary config is a mapping
+        return {str(key): value for key, value in container.items()}
     except (HydraException, OmegaConfBaseException) as error:
         raise UserInputError(_hydra_error_line(error, job)) from None
 
@@ -161,11 +164,18 @@ def preflight(overrides: list[str], multirun: bool, validate: bool = True) -> li
                 raise UserInputError(f"study: no study selected; add +study=NAME (available: "
                                      f"{studies})")
             run = validate_config(config)
-            for choice in run.models.values():
+            models = {}
+            for kind, choice in run.models.items():
                 try:
-                    choice.instantiate()  # files named by a config (profiles, meshes) load now
+                    models[kind] = choice.instantiate()  # files named by a config load now
                 except ValueError as error:
                     raise UserInputError(f"{choice.kind}: {error}") from None
+            try:  # checks across blocks: the design against the geometry, bounds, altitudes
+                study = run.study.instantiate()
+                assert isinstance(study, Study)  # the registry checked the contract
+                study.check(models, run.spec.planet, run.spec.design)
+            except ValueError as error:
+                raise UserInputError(" ".join(str(error).split())) from None
             validated.append(run)
     return validated
 
@@ -179,7 +189,9 @@ def output_dir(overrides: list[str], multirun: bool) -> tuple[Path, bool]:
         try:
             cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
             node = cfg.hydra.sweep if multirun else cfg.hydra.run
-            raw = OmegaConf.to_container(node, resolve=False)["dir"]
+            container = OmegaConf.to_container(node, resolve=False)
+            assert isinstance(container, dict)  # hydra.run / hydra.sweep are mappings
+            raw = container["dir"]
             resolved = node.dir  # this key only: a sweep's subdir needs the job number
         except (HydraException, OmegaConfBaseException) as error:
             raise UserInputError(_hydra_error_line(error, job)) from None
@@ -191,5 +203,7 @@ def sweep_subdir_is_job_number(overrides: list[str]) -> bool:
     job = expand_sweeps(parse_overrides(overrides), True)[0]
     with hydra_context():
         cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
-        raw = OmegaConf.to_container(cfg.hydra.sweep, resolve=False)["subdir"]
+        container = OmegaConf.to_container(cfg.hydra.sweep, resolve=False)
+        assert isinstance(container, dict)  # hydra.sweep is a mapping
+        raw = container["subdir"]
     return str(raw).replace(" ", "") == "${hydra.job.num}"

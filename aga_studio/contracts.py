@@ -16,26 +16,41 @@ from __future__ import annotations
 import typing
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, Protocol
+from typing import Annotated, Any, ClassVar, Protocol, Self
 
 import numpy as np
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, ValidationInfo, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 from aga_studio.optim.state import Optimizer as BatchOptimizer
 from aga_studio.physics.aerodynamics import AeroCoefficients
-from aga_studio.physics.atmosphere import AtmosphereState
+from aga_studio.physics.atmosphere import (
+    MOLAR_MASS_KG_MOL,
+    AtmosphereState,
+    normalized_composition,
+    specific_gas_constant_j_kg_k,
+)
 from aga_studio.physics.gas.tables import FlowTables
-from aga_studio.physics.glide import GlideResult
+from aga_studio.physics.glide import GlideHistory, GlideResult
 from aga_studio.physics.heating import HeatingResult
-from aga_studio.physics.mesh import PanelMesh
+from aga_studio.physics.mesh import REGIONS, PanelMesh
 from aga_studio.trajectory.ocp import (
     OptimalControlProblem,
     ProgressCallback,
     TrajectoryGuess,
     TrajectorySolution,
 )
+
+#: everything a plugin author needs: the contracts, their parameter base and the result types
+__all__ = ["AeroCoefficients", "AerodynamicsModel", "AtmosphereModel", "AtmosphereState",
+           "BatchOptimizer", "Composition", "DynamicsModel", "FlightCondition", "FlowTables",
+           "GasModel", "GeometryModel", "GlideHistory", "GlideResult", "HeatingModel",
+           "HeatingResult", "KIND_CONTRACTS", "Material", "MixtureAtmosphere", "Optimizer",
+           "PanelMesh", "Planet", "Plugin", "PluginParams", "REGIONS", "RunOptions", "Shape",
+           "Study", "StudyContext", "TrajectoryOptimizer", "OptimalControlProblem",
+           "TrajectoryGuess", "TrajectorySolution", "ProgressCallback"]
 
 
 def _admits_bool(annotation: Any) -> bool:
@@ -116,23 +131,128 @@ class AtmosphereModel(Plugin):
         """
 
 
-class Shape(Protocol):
-    """A built vehicle: feasibility first, then the mesh and derived quantities."""
+def _check_composition(value: dict[str, float]) -> dict[str, float]:
+    unknown = sorted(set(value) - set(MOLAR_MASS_KG_MOL))
+    if unknown:
+        known = ", ".join(sorted(MOLAR_MASS_KG_MOL))
+        raise ValueError(f"unknown species {unknown}; known: {known}")
+    total = sum(value.values())
+    # Published mixtures round to a sum slightly below one (Mars: 0.996); more is a typo.
+    if not 0.99 <= total <= 1.01:
+        raise ValueError(f"mole fractions must sum to 1 within 0.01, they sum to {total:.4f}")
+    return normalized_composition(value)
 
-    feasible: bool
-    infeasible_reason: str  # "" when feasible
-    violation: float  # >= 0; 0 when feasible; a smooth measure an optimizer can constrain
-    volume_m3: float
-    planform_area_m2: float
+
+#: a Params field type for species mole fractions (known species, normalized to sum to 1)
+Composition = Annotated[dict[str, Annotated[float, Field(gt=0, le=1)]],
+                        AfterValidator(_check_composition)]
+
+
+class MixtureAtmosphere(AtmosphereModel):
+    """An atmosphere whose Params have a ``composition_mole_fraction: Composition`` field: the
+    composition and R follow from it; subclasses implement state()."""
+
+    @property
+    def composition_mole_fraction(self) -> Mapping[str, float]:
+        return self.params.composition_mole_fraction  # type: ignore[attr-defined]
+
+    @property
+    def gas_constant_j_kg_k(self) -> float:
+        return specific_gas_constant_j_kg_k(
+            self.params.composition_mole_fraction)  # type: ignore[attr-defined]
+
+
+class Shape(Protocol):
+    """A built vehicle: feasibility first, then the mesh and derived quantities.
+
+    When ``feasible`` is False only the first three attributes are read. When it is True,
+    aga-studio checks on receipt that ``mesh`` has panels and that volume, reference area and
+    length are finite and > 0; the coupled evaluation also needs a nose radius > 0 (a design with
+    a sharp nose is infeasible there: its stagnation heating is unbounded).
+    """
+
+    @property
+    def feasible(self) -> bool: ...
+    @property
+    def infeasible_reason(self) -> str:
+        """Why not; the empty string when feasible."""
+        ...
+    @property
+    def violation(self) -> float:
+        """>= 0; 0 when feasible; a smooth measure an optimizer can constrain."""
+        ...
+    @property
+    def mesh(self) -> PanelMesh | None:
+        """The closed, region-tagged mesh with outward normals; None when infeasible."""
+        ...
+    @property
+    def volume_m3(self) -> float:
+        """The enclosed volume; mass = volume x the vehicle's density."""
+        ...
+    @property
+    def planform_area_m2(self) -> float:
+        """The projection on the x-y plane."""
+        ...
+    @property
+    def wetted_area_m2(self) -> float:
+        """The surface area without the base."""
+        ...
+    @property
+    def base_area_m2(self) -> float:
+        """The area of the base (region "base")."""
+        ...
+    @property
+    def reference_area_m2(self) -> float:
+        """The area S of C_L and C_D (the paper's S_p = w l / (n + 1) for its body)."""
+        ...
+    @property
+    def length_m(self) -> float:
+        """The x extent, nose to base."""
+        ...
+    @property
+    def nose_radius_m(self) -> float:
+        """Radius of the nose and leading edge, for the heating; 0: sharp."""
+        ...
+    @property
+    def centerline_incidence_rad(self) -> float:
+        """Incidence of the ventral centerline to the body axis at alpha = 0 (rad), for the
+        centerline heating at mid-length (the waverider's theta); NaN if the body has none."""
+        ...
+
+    def lawgs_objects(self) -> list[Any]:
+        """The shape as LaWGS objects (aga_studio.physics.mesh_io.LawgsObject) for its files;
+        [] lets aga-studio write the LaWGS file from the mesh's triangles."""
+        ...
 
 
 class GeometryModel(Plugin):
-    """A vehicle shape from its parameters (its Params are the design variables)."""
+    """A vehicle shape from its parameters.
+
+    ``design_variables`` names the Params fields that an optimization varies (with the flight
+    variables they make the design problem, see aga_studio.builtin.problem); the other fields
+    (resolution, a file path) stay as configured. Units are those of the names (_m, _deg; none:
+    dimensionless).
+    """
+
+    #: the Params fields that are design variables, in the order of the design vector
+    design_variables: ClassVar[tuple[str, ...]] = ()
 
     @abstractmethod
     def build(self) -> Shape:
         """Build the shape. An invalid parameter combination is a result (feasible=False with a
         reason and a violation), never an exception."""
+
+    def with_design(self, **values: float) -> Self:
+        """This geometry with some design variables set: a new instance (this one is unchanged).
+        A value outside the Params' domain raises pydantic's ValidationError (a ValueError)."""
+        unknown = sorted(set(values) - set(self.design_variables))
+        if unknown:
+            raise ValueError(f"{', '.join(unknown)}: not design variables of "
+                             f"{type(self).__name__} (design variables: "
+                             f"{', '.join(self.design_variables) or 'none'})")
+        if not values:
+            return self
+        return type(self)(self.Params.model_validate({**self.params.model_dump(), **values}))
 
 
 class GasModel(Plugin):
@@ -148,23 +268,56 @@ class GasModel(Plugin):
         arrays of any shape (see aga_studio.physics.gas.tables.FlowTables)."""
 
 
+@dataclass(frozen=True)
+class FlightCondition:
+    """A freestream at which a polar is wanted when it is not the gas tables' own."""
+
+    density_kg_m3: float
+    temperature_k: float
+    speed_m_s: float
+
+
 class AerodynamicsModel(Plugin):
-    """Force coefficients of a region-tagged panel mesh."""
+    """Force coefficients of a region-tagged panel mesh.
+
+    The result is an AeroCoefficients (aga_studio.physics.aerodynamics.AeroCoefficients).
+    aga-studio reads, and checks on receipt, only its totals: ``alpha_rad``, ``cl`` and ``cd``,
+    arrays of shape (A,) equal to the angles asked for, finite, with cd > 0, on the reference
+    area asked for. Everything else is optional (None when a model does not compute it) and only
+    reported: ``cm`` (about ``moment_reference_m``, on ``reference_length_m``), and the pressure
+    and friction parts ``cl_pressure``, ``cd_pressure``, ``cm_pressure``, ``cl_friction``,
+    ``cd_friction``, ``cm_friction`` (when given, each total is the sum of its two parts).
+    """
 
     @abstractmethod
     def polar(self, mesh: PanelMesh, flow_tables: FlowTables, alpha_rad: np.ndarray,
-              reference_area_m2: float | None = None) -> AeroCoefficients:
+              reference_area_m2: float | None = None,
+              flight: FlightCondition | None = None) -> AeroCoefficients:
         """Coefficients at each angle of attack (alpha_rad shape (A,), body axes x downstream,
-        z up, alpha > 0 nose up): arrays (A,) of C_L, C_D, C_m, L/D and their pressure and
-        friction parts, on reference_area_m2 (default: the mesh's planform area)."""
+        z up, alpha > 0 nose up), on reference_area_m2 (default: the mesh's planform area).
+
+        flight: the freestream to evaluate at. None: the tables' own freestream. Given: the
+        tables are those of a nearby condition (the coupled evaluation tabulates the gas at
+        altitude nodes) and the model accounts for the difference itself (e.g. by scaling its
+        friction to this Reynolds number); a model that depends on nothing but the tables may
+        ignore it."""
 
 
 class Material(Protocol):
     """Wall material: what radiative-equilibrium wall temperatures need."""
 
-    specific_heat_j_kg_k: float  # c_p in h_w = c_p T_w
-    max_temperature_k: float
-    emissivity: float
+    @property
+    def specific_heat_j_kg_k(self) -> float:
+        """The specific heat c_p in h_w = c_p T_w, J/(kg K)."""
+        ...
+    @property
+    def max_temperature_k(self) -> float:
+        """The highest service temperature, K."""
+        ...
+    @property
+    def emissivity(self) -> float:
+        """Total hemispherical emissivity, 0..1."""
+        ...
 
 
 class HeatingModel(Plugin):
@@ -174,19 +327,20 @@ class HeatingModel(Plugin):
     arrays broadcast from the inputs."""
 
     @abstractmethod
-    def stagnation(self, density_kg_m3, speed_m_s, nose_radius_m: float,
-                   material: Material) -> HeatingResult:
+    def stagnation(self, density_kg_m3: float | np.ndarray, speed_m_s: float | np.ndarray,
+                   nose_radius_m: float, material: Material) -> HeatingResult:
         """Stagnation point of a nose of radius nose_radius_m (m): convective + radiative."""
 
     @abstractmethod
-    def leading_edge(self, density_kg_m3, speed_m_s, radius_m: float, sweep_rad, x_m,
-                     angle_of_attack_rad: float, material: Material) -> HeatingResult:
+    def leading_edge(self, density_kg_m3: float, speed_m_s: float, radius_m: float,
+                     sweep_rad: np.ndarray, x_m: np.ndarray, angle_of_attack_rad: float,
+                     material: Material) -> HeatingResult:
         """Leading edge of radius radius_m as swept cylinder plus flat plate; sweep_rad and the
         running length x_m (m) are arrays along the edge."""
 
     @abstractmethod
-    def centerline(self, density_kg_m3, speed_m_s, x_m, incidence_rad,
-                   material: Material) -> HeatingResult:
+    def centerline(self, density_kg_m3: float, speed_m_s: float, x_m: float | np.ndarray,
+                   incidence_rad: float | np.ndarray, material: Material) -> HeatingResult:
         """Laminar flat-plate heating along the ventral centerline at distances x_m (m > 0)."""
 
 
@@ -209,9 +363,6 @@ class DynamicsModel(Plugin):
 class Optimizer(Plugin):
     """Batch multi-objective optimizer: ask a generation, evaluate it as one batch, tell."""
 
-    #: file names the engine keeps in its state directory (checkpoint, optuna storage)
-    state_files: ClassVar[tuple[str, ...]] = ()
-
     @abstractmethod
     def create(self, lower: np.ndarray, upper: np.ndarray, n_objectives: int, seed: int,
                state_dir: Path) -> BatchOptimizer:
@@ -222,18 +373,79 @@ class Optimizer(Plugin):
         parameters give a bit-identical front."""
 
 
+class Planet(Protocol):
+    """The validated planet block."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def mu_m3_s2(self) -> float:
+        """Gravitational parameter."""
+        ...
+    @property
+    def radius_m(self) -> float:
+        """Reference radius of altitudes."""
+        ...
+    @property
+    def atmosphere_interface_altitude_m(self) -> float:
+        """Top of the atmosphere."""
+        ...
+    @property
+    def heliocentric_speed_m_s(self) -> float:
+        """Default V_p of flyby studies."""
+        ...
+
+
+class RunOptions(Protocol):
+    """The validated run block."""
+
+    @property
+    def workers(self) -> int:
+        """Worker processes for batch evaluations (1: in this process)."""
+        ...
+    @property
+    def progress(self) -> bool:
+        """Show progress bars."""
+        ...
+    @property
+    def resume(self) -> bool:
+        """Continue a killed run from its checkpoint."""
+        ...
+    @property
+    def start_method(self) -> str:
+        """Multiprocessing start method of the workers: fork, spawn, forkserver."""
+        ...
+
+
 class StudyContext(Protocol):
     """What the runner hands a study: its validated configuration and the run's services."""
 
-    run_dir: Path
-    seed: int
-    config: Mapping[str, Any]  # the resolved, validated configuration as plain data
-    planet: Any  # the validated planet
-    atmosphere: AtmosphereModel
-    cache_dir: Path  # where expensive physics (gas tables) is cached by content hash
+    @property
+    def run_dir(self) -> Path: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def config(self) -> Mapping[str, Any]:
+        """The resolved, validated configuration as plain data."""
+        ...
+    @property
+    def planet(self) -> Planet: ...
+    @property
+    def material(self) -> Material: ...
+    @property
+    def run_options(self) -> RunOptions: ...
+    @property
+    def atmosphere(self) -> AtmosphereModel: ...
+    @property
+    def cache_dir(self) -> Path:
+        """Where expensive physics (gas tables) is cached by content hash."""
+        ...
 
     def load_model(self, kind: str) -> Plugin:
         """The plugin the configuration selects for a model kind, with its validated params."""
+
+    def model_name(self, kind: str) -> str:
+        """The registered name of the plugin selected for a kind (for messages)."""
 
     def write_table(self, name: str, table: pd.DataFrame,
                     units: Mapping[str, str] | None = None) -> Path:
@@ -245,6 +457,14 @@ class Study(Plugin):
 
     #: names of the tables this study writes (RUN_DIR/<name>.parquet)
     tables: ClassVar[tuple[str, ...]] = ()
+    #: True: the study evaluates points of the design problem and takes a `design` block
+    takes_design: ClassVar[bool] = False
+
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        """Checks across blocks before anything runs (the design block against the geometry's
+        design variables, bounds against what the models can serve): raise ValueError with a
+        message that starts with the key ("design.length_m: ..."). Default: nothing to check."""
 
     @abstractmethod
     def run(self, context: StudyContext) -> None:

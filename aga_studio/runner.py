@@ -25,12 +25,12 @@ from aga_studio.composition import (
     register_search_path,
     sweep_subdir_is_job_number,
 )
-from aga_studio.contracts import AtmosphereModel, Plugin
+from aga_studio.contracts import AtmosphereModel, Plugin, Study
 from aga_studio.errors import RunFailed, UserInputError
 from aga_studio.provenance import git_commit, host_info, package_versions, physics_hash
 from aga_studio.registry import core_config_dir, list_plugins, plugin_names
 from aga_studio.rundir import RunDirLock, check_writable_dir, remove_temporaries
-from aga_studio.spec import PlanetSpec, ValidatedRun, validate_config
+from aga_studio.spec import MaterialSpec, PlanetSpec, RunOptions, ValidatedRun, validate_config
 from aga_studio.store import (
     PROVENANCE_FILE,
     file_sha256,
@@ -84,6 +84,18 @@ class RunContext:
         return self.validated.spec.planet
 
     @property
+    def material(self) -> MaterialSpec:
+        return self.validated.spec.material
+
+    @property
+    def run_options(self) -> RunOptions:
+        return self.validated.spec.run
+
+    def model_name(self, kind: str) -> str:
+        choice = self.validated.models.get(kind)
+        return choice.name if choice is not None else "?"
+
+    @property
     def cache_dir(self) -> Path:
         configured = self.validated.spec.run.cache_dir
         if configured:
@@ -92,7 +104,9 @@ class RunContext:
 
     @property
     def atmosphere(self) -> AtmosphereModel:
-        return self.load_model("atmosphere")
+        model = self.load_model("atmosphere")
+        assert isinstance(model, AtmosphereModel)  # the registry checked the contract
+        return model
 
     def load_model(self, kind: str) -> Plugin:
         choice = self.validated.models.get(kind)
@@ -117,7 +131,8 @@ def _one_line(error: BaseException) -> str:
     """The reason a run failed, in one line: the error's own message, the path for OS errors."""
     if isinstance(error, OSError) and error.strerror:
         where = f"{error.filename}: " if error.filename else ""
-        return f"{where}{error.strerror} ({errno.errorcode.get(error.errno, error.errno)})"
+        code = errno.errorcode.get(error.errno, str(error.errno)) if error.errno else "?"
+        return f"{where}{error.strerror} ({code})"
     text = " ".join(str(error).split())
     if isinstance(error, (UserInputError, RunFailed)):
         return text or type(error).__name__
@@ -193,7 +208,13 @@ def execute(run: ValidatedRun, run_dir: Path, overrides: list[str]) -> dict[str,
         write_json(previous, {**provenance, "status": "running"})
         context = RunContext(run_dir, run, provenance)
         try:
-            run.study.instantiate().run(context)
+            study = run.study.instantiate()
+            assert isinstance(study, Study)  # the registry checked the contract
+            study.run(context)
+            missing = [name for name in type(study).tables if name not in context.written]
+            if missing:  # Study.tables is the study's promise: a run that breaks it is no result
+                raise RunFailed(f"study {run.spec.study.name!r} did not write the tables it "
+                                f"declares: {', '.join(missing)}")
         except BaseException as error:
             reason = _one_line(error) if isinstance(error, Exception) else (
                 f"interrupted ({type(error).__name__})")
@@ -221,7 +242,9 @@ def hydra_task(cfg: DictConfig) -> None:
     run_dir = Path(hydra_cfg.runtime.output_dir)
     overrides = list(hydra_cfg.overrides.task)
     try:
-        run = validate_config(OmegaConf.to_container(cfg, resolve=True))
+        container = OmegaConf.to_container(cfg, resolve=True)
+        assert isinstance(container, dict)  # the primary config is a mapping
+        run = validate_config({str(key): value for key, value in container.items()})
         execute(run, run_dir, overrides)
     except UserInputError as error:
         print(f"aga-studio: error: {error}", file=sys.stderr)

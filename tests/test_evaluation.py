@@ -26,7 +26,7 @@ def evaluator(tmp_path_factory):
 
 
 def test_grid_error_in_l_over_d_max_is_below_0_2_percent(evaluator):
-    # issue 6: tables on an altitude grid, interpolated, within 0.2 % in (L/D)max of tables built
+    # tables on an altitude grid, interpolated, within 0.2 % in (L/D)max of tables built
     # at the design's own altitude; 1 km nodes here (the studies default to 250 m)
     gas = load_plugin("gas", "cea_equilibrium")
     for altitude in (30500.0, 31300.0, 33500.0):  # off the nodes, up to half a step away
@@ -46,7 +46,10 @@ def test_grid_error_in_l_over_d_max_is_below_0_2_percent(evaluator):
 def test_soln1_like_design_is_close_to_table2(evaluator):
     row, history = evaluator.evaluate(SOLN1, with_history=True)
     assert row["feasible"]
-    # Armellin et al., Table 2 solution 1 (theta, delta, m, n not printed; these are ours):
+    # Armellin et al., Table 2 solution 1 (theta, delta, m, n not printed; these are ours).
+    # NOT INDEPENDENT for q_stag (mars_paper_fit was fitted to it) nor fully for V_s+ (V_p from
+    # Table 2's V_s-): docs/derivations.md §2, §4. The closed-form glide of
+    # tests/test_third_party_plugins.py is the independent check of the coupled evaluation.
     # V_s+ 29 808 m/s (1 %), bending 77.78 deg (3 deg), q_stag 1998.3 W/cm^2 (2 %)
     assert row["v_s_plus_m_s"] == pytest.approx(29808.0, rel=0.01)
     assert row["bending_deg"] == pytest.approx(77.78, abs=3.0)
@@ -73,6 +76,33 @@ def test_infeasible_designs_are_rows_with_a_reason(evaluator):
     assert row["violation"] > 0 and row["cl_required_max"] > 0.2
 
 
+def test_omega_changes_the_evaluation_exactly_as_it_changes_a_direct_polar(evaluator):
+    """The evaluation asks the aerodynamics plugin for the polar at the design's flight condition;
+    it does not rescale friction itself, so the plugin's omega (mu ~ T^omega) is honoured. The
+    reference is the plugin's own polar, asked directly with the same tables and condition."""
+    from aga_studio.contracts import FlightCondition
+    from aga_studio.physics.aerodynamics import max_lift_to_drag
+
+    design = {**SOLN1, "altitude_m": 31300.0}  # off a node: the friction is rescaled
+    results = {}
+    for omega in (0.75, 0.6):
+        changed = copy.copy(evaluator)
+        changed.aerodynamics = load_plugin("aerodynamics", "hab", omega=omega)
+        row = changed.evaluate(design)[0]
+        shape = changed.shape(design)
+        state = changed.atmosphere.state(np.array([design["altitude_m"]]))
+        flight = FlightCondition(float(state.density_kg_m3[0]), float(state.temperature_k[0]),
+                                 changed.scenario.entry_speed_m_s(design["altitude_m"]))
+        direct = changed.aerodynamics.polar(shape.mesh, changed.grid.nearest(31300.0),
+                                            changed.alpha_rad, shape.reference_area_m2, flight)
+        best = max_lift_to_drag(changed.alpha_rad, direct.cl / direct.cd)
+        assert row["l_over_d_max"] == best.l_over_d  # bit for bit: one computation, not two
+        results[omega] = row
+    # and omega does act: it changes the Chapman-Rubesin factor and the viscosity scaling
+    assert results[0.6]["l_over_d_max"] != pytest.approx(results[0.75]["l_over_d_max"],
+                                                         rel=1e-4)
+
+
 def test_workers_give_the_same_rows(evaluator):
     rng = np.random.default_rng(3)
     designs = [{**SOLN1, "theta_deg": rng.uniform(4, 6), "delta_deg": rng.uniform(6, 20),
@@ -81,6 +111,26 @@ def test_workers_give_the_same_rows(evaluator):
     serial = pd.DataFrame(evaluator.evaluate_many(designs, workers=1))
     parallel = pd.DataFrame(evaluator.evaluate_many(designs, workers=2))
     pd.testing.assert_frame_equal(serial, parallel)
+
+
+@pytest.mark.parametrize("start_method", ["spawn", "forkserver"])
+def test_workers_started_fresh_give_the_same_rows(evaluator, start_method):
+    """run.start_method: a spawned (or forkserver) worker gets the evaluator pickled, tables and
+    plugins included, and computes bit for bit what this process computes."""
+    rng = np.random.default_rng(4)
+    designs = [{**SOLN1, "delta_deg": rng.uniform(6, 10), "altitude_m": rng.uniform(30000, 34000)}
+               for _ in range(4)]
+    fresh = copy.copy(evaluator)
+    fresh.start_method = start_method
+    serial = pd.DataFrame(evaluator.evaluate_many(designs, workers=1))
+    pd.testing.assert_frame_equal(serial, pd.DataFrame(fresh.evaluate_many(designs, workers=2)))
+
+
+def test_start_method_is_validated(workdir):
+    result = run_cli("run", "+study=mars_design", "run.start_method=thread", "hydra.run.dir=run",
+                     cwd=workdir)
+    assert result.returncode == 2 and "run.start_method" in result.stderr
+    assert not (workdir / "run").exists()
 
 
 def test_mars_design_study_writes_designs_and_history(workdir):
@@ -115,15 +165,17 @@ def test_designs_csv_and_its_errors(workdir):
 
 
 def test_design_out_of_range_is_bad_input(workdir):
-    result = run_cli("run", "+study=mars_design", "design.m=1.5", "hydra.run.dir=run",
+    result = run_cli("run", "+study=mars_design", "+design.m=1.5", "hydra.run.dir=run",
                      cwd=workdir)
     assert result.returncode == 2 and "design.m" in result.stderr
     assert not (workdir / "run").exists()
 
 
 def test_table2_solutions_reproduce_the_paper(workdir):
-    # issue 6 acceptance: for Table 2's l, w, r_n, h with theta, delta, m, n chosen within the
-    # bounds to maximize V_s+: V_s+ within 1 %, bending within 3 deg, heating within 2 %
+    # for Table 2's l, w, r_n, h with theta, delta, m, n chosen within the
+    # bounds to maximize V_s+: V_s+ within 1 %, bending within 3 deg, heating within 2 %.
+    # NOT INDEPENDENT: the heating goes through mars_paper_fit, fitted to Table 2's heating, and
+    # V_p was derived from Table 2's V_s- (docs/derivations.md §2, §4)
     result = run_cli("run", "+study=mars_table2", "run.workers=2", "run.progress=false",
                      f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 0, result.stderr

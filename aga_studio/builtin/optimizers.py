@@ -26,8 +26,8 @@ class MopsoOptimizer(Optimizer):
     """Constrained multi-objective particle swarm (paper section IV)."""
 
     Params = MopsoParams
+    params: MopsoParams
     summary = "constrained MOPSO: crowding-bounded archive, leaders from sparse regions"
-    state_files = ("mopso_state.npz",)
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> MOPSO:
         p = self.params
@@ -50,8 +50,8 @@ class Nsga2Optimizer(Optimizer):
     storage (optuna.db) stays in the run directory so that optuna's own tools can open it."""
 
     Params = Nsga2Params
+    params: Nsga2Params
     summary = "NSGA-II (optuna NSGAIISampler), ask-and-tell in batches, sqlite storage"
-    state_files = ("nsga2_state.npz", "optuna.db")
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> NSGA2:
         p = self.params

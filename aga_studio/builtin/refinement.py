@@ -22,7 +22,7 @@ from collections.abc import Mapping
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from aga_studio.builtin.evaluation import GEOMETRY_VARIABLES
+from aga_studio.builtin.evaluation import DesignEvaluator
 from aga_studio.trajectory.aga import AgaModels, AgaScenario, AgaVehicle, SmoothTable
 
 CL_GRID_POINTS = 40
@@ -35,14 +35,12 @@ def polar_altitudes(low_m: float, high_m: float, step_m: float) -> np.ndarray:
     return np.linspace(low_m, high_m, count + 1)
 
 
-def vehicle_models(evaluator, design: Mapping[str, float], scenario: AgaScenario,
+def vehicle_models(evaluator: DesignEvaluator, design: Mapping[str, float], scenario: AgaScenario,
                    altitudes_m: np.ndarray, min_altitude_m: float) -> tuple[AgaModels, dict]:
     """AgaModels of one design from the evaluator's plugins, and a summary (mass, C_L*, ...).
 
     evaluator: a DesignEvaluator whose gas-table grid spans altitudes_m."""
-    geometry_params = {**evaluator.geometry_options,
-                       **{k: float(design[k]) for k in GEOMETRY_VARIABLES}}
-    shape = evaluator.geometry_cls(evaluator.geometry_cls.Params(**geometry_params)).build()
+    shape = evaluator.shape(design)
     if not shape.feasible:
         raise ValueError(f"infeasible vehicle: {shape.infeasible_reason}")
     atmosphere = evaluator.atmosphere
@@ -59,12 +57,12 @@ def vehicle_models(evaluator, design: Mapping[str, float], scenario: AgaScenario
     cl_max = float(min(np.max(cl) for cl, _ in polars))
     cl_grid = np.linspace(0.0, cl_max, CL_GRID_POINTS)
     fine = np.linspace(0.0, cl_max, 4001)[1:]
-    drag, cl_star = [], []
+    columns, cl_star = [], []
     for cl, cd in polars:
         polar = PchipInterpolator(cl, cd, extrapolate=True)
-        drag.append(polar(cl_grid))
+        columns.append(polar(cl_grid))
         cl_star.append(float(fine[np.argmax(fine / polar(fine))]))  # C_L at (L/D)max
-    drag = np.column_stack(drag)
+    drag = np.column_stack(columns)
     mass = shape.volume_m3 * evaluator.scenario.vehicle_density_kg_m3
     vehicle = AgaVehicle(mass, shape.reference_area_m2, np.array(cl_star), cl_max, cl_grid,
                          np.asarray(altitudes_m, dtype=float), drag)
@@ -77,8 +75,9 @@ def vehicle_models(evaluator, design: Mapping[str, float], scenario: AgaScenario
                           HEATING_DENSITY_POINTS)
     speeds = np.arange(500.0, scenario.entry_speed_m_s + 500.0, HEATING_SPEED_STEP_M_S)
     rr, vv = np.meshgrid(np.exp(log_rho), speeds, indexing="ij")
-    q = evaluator.heating.stagnation(rr, vv, float(design["nose_radius_m"]),
+    q = evaluator.heating.stagnation(rr, vv, float(shape.nose_radius_m),
                                      evaluator.material).q_total_w_cm2
     log_heating = SmoothTable((log_rho, speeds), np.log(np.asarray(q)))
-    summary = {"mass_kg": mass, "reference_area_m2": shape.reference_area_m2, "cl_max": cl_max}
+    summary = {"mass_kg": mass, "reference_area_m2": shape.reference_area_m2, "cl_max": cl_max,
+               "body_nose_radius_m": float(shape.nose_radius_m)}
     return AgaModels(log_density, log_heating, vehicle), summary

@@ -33,6 +33,7 @@ class MultipleShootingParams(PluginParams):
 
 class MultipleShootingOptimizer(TrajectoryOptimizer):
     Params = MultipleShootingParams
+    params: MultipleShootingParams
     summary = "direct multiple shooting (RK4 segments, free final time) with IPOPT or SLSQP"
 
     def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,

@@ -24,7 +24,9 @@ r_n, and a half-disc of radius r_n is inserted between them along the leading ed
 plane that contains the planform's outward normal there (a circular-section leading edge of radius
 r_n). At the tip the half-discs are closed by a sphere of radius r_n centred on the tip, swept from
 facing upstream to the first leading-edge station (the nose). Nothing is carved away, so the volume
-grows with r_n. The base is the plane x = l (the last half-discs are projected onto it).
+grows with r_n. The base is the plane x = l (the last half-discs are projected onto it). A radius
+above half the sharp body's centreline base thickness, r_n > l tan(theta) / 2, is infeasible: the
+inserted bluntness would then be most of the body.
 
 Frame: nose tip of the sharp body at the origin, x downstream to the base at x = l, y spanwise,
 z up, freestream along +x at zero angle of attack. The blunted nose extends upstream to x = -r_n.
@@ -39,7 +41,7 @@ import numpy as np
 
 from .mesh import BASE, LEADING_EDGE, LOWER, NOSE, UPPER, PanelMesh, triangle_geometry
 
-#: Vehicle density of the paper (section IV; physics notes section 1), kg/m^3.
+#: Vehicle density of the paper (section IV; docs/derivations.md §1), kg/m^3.
 DEFAULT_DENSITY_KG_M3 = 80.0
 
 #: Default resolution. Doubling each of these changes volume, wetted and planform area by < 0.5 %
@@ -95,6 +97,11 @@ class WaveriderShape:
     #: Structured right-half (y >= 0) grids per region, (n_lines, n_points, 3), for LaWGS export
     #: with y-symmetry; ordered so that LaWGS panels (i,j),(i,j+1),(i+1,j+1),(i+1,j) face outward.
     patches: tuple[tuple[str, np.ndarray], ...] = field(default=(), repr=False)
+
+    @property
+    def centerline_incidence_rad(self) -> float:
+        """The ventral centerline's wedge angle theta, rad."""
+        return math.radians(self.theta_deg)
 
     def lawgs_objects(self):
         """LaWGS objects (right half, ISYML = 1) named by region, for mesh_io.write_lawgs."""
@@ -243,6 +250,21 @@ def build_waverider(
             feasible=False, infeasible_reason=reason, violation=violation, mesh=None, **common
         )
 
+    # The bluntness is inserted, not carved (module docstring): a radius beyond half the sharp
+    # body's centreline base thickness l tan(theta) would make the body mostly bluntness (r_n = 50
+    # m on a 4 m wide vehicle gave 4e5 m^3); such a design is refused, measured relative to it.
+    thickness_limit = 0.5 * lo * tan_t
+    if rn > thickness_limit:
+        return WaveriderShape(
+            feasible=False,
+            infeasible_reason=(
+                f"nose_radius_m = {rn:g}: exceeds half the sharp body's centreline base "
+                f"thickness, l tan(theta) / 2 = {thickness_limit:.4g} m"
+            ),
+            violation=rn / thickness_limit - 1.0,
+            mesh=None,
+            **common,
+        )
     mesh, patches = _waverider_mesh(
         lo, wi, tan_t, tan_d, mm, nn, rn, coeff_a, n_stream, n_span, n_rim, n_nose
     )
@@ -446,5 +468,5 @@ def _waverider_mesh(
     top_half = loop[-1, jc:p]
     bot_half = np.concatenate([loop[-1, 2 * p - 2 - jc : p - 1 : -1], loop[-1, p - 1 : p]])
     patches.append(("base", np.stack([top_half, bot_half])))
-    patches = tuple((name, arr[:, ::-1]) for name, arr in patches)  # views: no copy on the hot path
-    return mesh, patches
+    # views: no copy on the hot path
+    return mesh, tuple((name, arr[:, ::-1]) for name, arr in patches)

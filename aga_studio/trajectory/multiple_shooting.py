@@ -88,7 +88,7 @@ class MultipleShooting:
             if step < self.substeps - 1:
                 inner.append((xs, uc))
         self.segment = ca.Function("segment", [x, u0, u1, tf], [xs])
-        self._inner_path = None
+        self._inner_path: ca.Function | None = None
         if p.path is not None and p.n_path and inner:
             values = [p.path(xi * sx, ui * su) for xi, ui in inner]
             self._inner_path = ca.Function("inner_path", [x, u0, u1, tf],
@@ -108,18 +108,19 @@ class MultipleShooting:
         constraints = [defects]
         lower = [np.zeros(n * nx)]
         upper = [np.zeros(n * nx)]
-        bounded = p.path is not None and p.n_path and bool(
-            np.any(np.isfinite(p.path_lower) | np.isfinite(p.path_upper)))
-        if bounded:  # a path constraint with no finite bound is not a constraint
+        path_function = p.path if p.n_path and bool(
+            np.any(np.isfinite(p.path_lower) | np.isfinite(p.path_upper))) else None
+        if path_function is not None:  # a path constraint with no finite bound is no constraint
             scale = np.asarray(p.path_scale, dtype=float)
-            path = p.path.map(n + 1)(X * sx[:, None], U_node * su[:, None])
+            path = path_function.map(n + 1)(X * sx[:, None], U_node * su[:, None])
             constraints.append(ca.vec(path / scale[:, None]))
             lower.append(np.tile(np.asarray(p.path_lower, float) / scale, n + 1))
             upper.append(np.tile(np.asarray(p.path_upper, float) / scale, n + 1))
             if self._inner_path is not None:  # between the nodes too, at every RK4 substep
-                inner = self._inner_path.map(n)(X[:, :-1], U_start, U_end, ca.repmat(TF, 1, n))
+                between = self._inner_path.map(n)(X[:, :-1], U_start, U_end,
+                                                  ca.repmat(TF, 1, n))
                 reps = n * (self.substeps - 1)
-                constraints.append(ca.vec(inner) / np.tile(scale, reps))
+                constraints.append(ca.vec(between) / np.tile(scale, reps))
                 lower.append(np.tile(np.asarray(p.path_lower, float) / scale, reps))
                 upper.append(np.tile(np.asarray(p.path_upper, float) / scale, reps))
         x0, xf, tf_phys = X[:, 0] * sx, X[:, -1] * sx, TF * self._st
@@ -236,7 +237,7 @@ class MultipleShooting:
         if callback is not None:
             options["iteration_callback"] = callback
         nlp = {"x": self._z, "f": self._f, "g": self._g}
-        solver = ca.nlpsol("multiple_shooting", "ipopt", nlp, options)
+        solver = ca.nlpsol("multiple_shooting", "ipopt", nlp, options)  # type: ignore[arg-type]
         start = time.perf_counter()
         result = solver(x0=z0, lbx=self.z_lower, ubx=self.z_upper, lbg=self.g_lower,
                         ubg=self.g_upper)

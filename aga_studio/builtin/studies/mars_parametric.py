@@ -7,14 +7,34 @@ at the glide's entry speed.
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+from typing import Any
+
 import numpy as np
 import pandas as pd
 from pydantic import Field
 
 from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.plugin_output import (
+    PluginOutputError,
+    call_plugin,
+    check_coefficients,
+    check_heating,
+)
+from aga_studio.builtin.problem import check_altitudes
 from aga_studio.builtin.studies.aero_polar import polar_summary
 from aga_studio.builtin.studies.common import condition_tables, flight_condition
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.contracts import (
+    AerodynamicsModel,
+    AtmosphereModel,
+    GeometryModel,
+    HeatingModel,
+    Planet,
+    Plugin,
+    PluginParams,
+    Study,
+    StudyContext,
+)
 from aga_studio.errors import RunFailed
 
 SERIES = {  # series name -> (varied parameter, figure title as in the paper)
@@ -38,40 +58,65 @@ class MarsParametricParams(PluginParams):
 
 class MarsParametricStudy(Study):
     Params = MarsParametricParams
+    params: MarsParametricParams
     summary = "paper section III: L/D vs alpha for altitude, length and bluntness; Table 1 trends"
     tables = ("parametric_polar", "parametric_summary")
 
-    def _cases(self, base: dict):
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        atmosphere = models.get("atmosphere")
+        if isinstance(atmosphere, AtmosphereModel):
+            altitudes = [self.params.altitude_m, *self.params.altitudes_m]
+            check_altitudes(atmosphere, planet, min(altitudes), max(altitudes),
+                            "study.altitudes_m")
+
+    def _cases(self) -> Iterator[tuple[str, dict[str, float], float]]:
+        """(series, design variables changed from the geometry block, altitude) of each case."""
         p = self.params
         for h in p.altitudes_m:
-            yield "altitude", {**base}, h
+            yield "altitude", {}, h
         for length in p.lengths_m:
-            yield "length", {**base, "length_m": length}, p.altitude_m
+            yield "length", {"length_m": length}, p.altitude_m
         for radius in p.nose_radii_m:
-            yield "nose_radius", {**base, "nose_radius_m": radius}, p.altitude_m
+            yield "nose_radius", {"nose_radius_m": radius}, p.altitude_m
 
     def run(self, context: StudyContext) -> None:
         p = self.params
-        geometry_block = dict(context.config["geometry"])
-        geometry_cls = type(context.load_model("geometry"))
-        base = {k: v for k, v in geometry_block.items() if k != "plugin"}
+        geometry = context.load_model("geometry")
+        assert isinstance(geometry, GeometryModel)
         aero = context.load_model("aerodynamics")
+        assert isinstance(aero, AerodynamicsModel)
         heating = context.load_model("heating")
-        material = context.validated.spec.material
+        assert isinstance(heating, HeatingModel)
+        material = context.material
+        aero_label = f"aerodynamics plugin {context.model_name('aerodynamics')!r}"
+        heating_label = f"heating plugin {context.model_name('heating')!r}"
         n = int(round((p.alpha_max_deg - p.alpha_min_deg) / p.alpha_step_deg))
         alpha_deg = p.alpha_min_deg + p.alpha_step_deg * np.arange(n + 1)
         polars, summaries = [], []
-        for series, params, altitude in self._cases(base):
-            shape = geometry_cls(geometry_cls.Params(**params)).build()
-            if not shape.feasible:
-                raise RunFailed(f"{series} case {params} is infeasible: "
-                                 f"{shape.infeasible_reason}")
+        for series, changes, altitude in self._cases():
+            try:
+                case_geometry = geometry.with_design(**changes)
+            except ValueError as error:
+                raise RunFailed(f"{series} case {changes}: {' '.join(str(error).split())}"
+                                ) from None
+            shape = case_geometry.build()
+            params = case_geometry.params.model_dump()
+            if not shape.feasible or shape.mesh is None:
+                raise RunFailed(f"{series} case {changes or params} is infeasible: "
+                                f"{shape.infeasible_reason}")
             condition = flight_condition(context, altitude, p.v_inf_m_s)
             flow = condition_tables(context, condition)
-            coefficients = aero.polar(shape.mesh, flow, np.radians(alpha_deg),
-                                      reference_area_m2=shape.reference_area_m2)
-            stagnation = heating.stagnation(condition.density_kg_m3, condition.speed_m_s,
-                                            params["nose_radius_m"], material)
+            alpha_rad = np.radians(alpha_deg)
+            try:  # what the plugins return is checked where it is received
+                coefficients = call_plugin(aero_label, aero.polar, shape.mesh, flow, alpha_rad,
+                                           reference_area_m2=shape.reference_area_m2)
+                check_coefficients(aero_label, coefficients, alpha_rad)
+                stagnation = check_heating(heating_label, call_plugin(
+                    heating_label, heating.stagnation, condition.density_kg_m3,
+                    condition.speed_m_s, params["nose_radius_m"], material))
+            except PluginOutputError as error:
+                raise RunFailed(f"{series} case: {error}") from None
             case = {"series": series, "length_m": params["length_m"],
                     "nose_radius_m": params["nose_radius_m"], "altitude_m": altitude}
             polars.append(pd.DataFrame({**case, **coefficients.columns()}))

@@ -11,7 +11,9 @@ from __future__ import annotations
 import math
 import shutil
 import time
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -19,12 +21,30 @@ from pydantic import Field, model_validator
 from tqdm import tqdm
 
 from aga_studio.builtin.atmosphere import resolve_data_path
-from aga_studio.builtin.evaluation import DESIGN_VARIABLES
+from aga_studio.builtin.evaluation import (
+    RESULT_COLUMNS,
+    DesignEvaluator,
+    EvaluationParams,
+    build_evaluator,
+    check_body_nose_radius,
+)
 from aga_studio.builtin.figures import save_figure, three_views
-from aga_studio.builtin.studies.mars_design import EvaluationParams, build_evaluator
-from aga_studio.contracts import PluginParams, Study, StudyContext
+from aga_studio.builtin.problem import DesignProblem, check_altitudes
+from aga_studio.contracts import (
+    AtmosphereModel,
+    GeometryModel,
+    Optimizer,
+    Planet,
+    Plugin,
+    PluginParams,
+    Study,
+    StudyContext,
+)
+from aga_studio.errors import RunFailed
 from aga_studio.optim import metrics
-from aga_studio.optim.state import load_state, save_state
+from aga_studio.optim.state import IterationInfo, load_state, save_state
+from aga_studio.optim.state import Optimizer as BatchOptimizer
+from aga_studio.optim.state import run as run_population
 
 OBJECTIVES = ("v_s_plus_m_s", "q_stag_w_cm2")  # maximized, minimized
 
@@ -35,7 +55,9 @@ class PaperSolution(PluginParams):
 
 
 class MarsParetoParams(EvaluationParams):
-    bounds: dict[str, tuple[float, float]] = Field(description="design bounds (paper IV)")
+    bounds: dict[str, tuple[float, float]] = Field(
+        description="bounds of every design variable of the geometry, and of altitude_m (paper "
+        "IV); checked against the geometry's design problem before the run")
     iterations: int = Field(ge=1, le=100000, description="swarm iterations / generations")
     hypervolume_reference: PaperSolution = Field(
         description="reference point: the worst V_s+ and q that still count")
@@ -45,19 +67,26 @@ class MarsParetoParams(EvaluationParams):
     paper: dict[str, PaperSolution] = Field(description="Table 2 points shown on the figure")
 
     @model_validator(mode="after")
-    def _bounds(self) -> MarsParetoParams:
-        missing = [name for name in DESIGN_VARIABLES if name not in self.bounds]
-        extra = [name for name in self.bounds if name not in DESIGN_VARIABLES]
-        if missing or extra:
-            raise ValueError(f"bounds must name exactly {', '.join(DESIGN_VARIABLES)} "
-                             f"(missing {missing}, unknown {extra})")
-        for name, (low, high) in self.bounds.items():
-            if not low < high:
-                raise ValueError(f"bounds.{name}: lower {low} must be below upper {high}")
+    def _reference_front_exists(self) -> MarsParetoParams:
         if self.reference_front_csv is not None and not resolve_data_path(
                 self.reference_front_csv).is_file():
             raise ValueError(f"reference_front_csv: no file {self.reference_front_csv!r}")
         return self
+
+
+def check_design_bounds(models: Mapping[str, Plugin], planet: Planet,
+                        bounds: Mapping[str, tuple[float, float]], key: str) -> DesignProblem:
+    """The design problem of the configured geometry, after checking that `bounds` names its
+    variables and that the altitude bounds lie where the atmosphere serves them."""
+    geometry, atmosphere = models.get("geometry"), models.get("atmosphere")
+    if not isinstance(geometry, GeometryModel) or not isinstance(atmosphere, AtmosphereModel):
+        raise ValueError("geometry: the study needs a geometry and an atmosphere model")
+    problem = DesignProblem.of(geometry)
+    lower, upper = problem.bounds(bounds, key)
+    altitude = problem.variables.index("altitude_m")
+    check_altitudes(atmosphere, planet, lower[altitude], upper[altitude], f"{key}.altitude_m")
+    check_body_nose_radius(problem)
+    return problem
 
 
 def _objectives(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
@@ -71,68 +100,97 @@ def _objectives(rows: list[dict]) -> tuple[np.ndarray, np.ndarray]:
 
 class MarsParetoStudy(Study):
     Params = MarsParetoParams
+    params: MarsParetoParams
     summary = "Pareto front of V_s+ against stagnation heating (paper Fig. 7, Table 2, Fig. 8)"
-    tables = ("pareto", "selected", "history", "comparison")
+    tables = ("pareto", "selected", "history", "comparison", "population")
+
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        check_design_bounds(models, planet, self.params.bounds, "study.bounds")
 
     def run(self, context: StudyContext) -> None:
         p = self.params
-        run = context.validated.spec.run
-        lower = np.array([p.bounds[name][0] for name in DESIGN_VARIABLES])
-        upper = np.array([p.bounds[name][1] for name in DESIGN_VARIABLES])
-        evaluator = build_evaluator(context, p, [lower[-1], upper[-1]])
+        run = context.run_options
+        evaluator = build_evaluator(context, p, [p.bounds["altitude_m"][0],
+                                                 p.bounds["altitude_m"][1]])
+        problem = evaluator.problem
+        lower, upper = problem.bounds(p.bounds)
         plugin = context.load_model("optimizer")
+        assert isinstance(plugin, Optimizer)
         state_dir = context.run_dir / "optimizer_state"
         if not run.resume and state_dir.exists():
             shutil.rmtree(state_dir)  # a fresh run never continues an old state by accident
         state_dir.mkdir(parents=True, exist_ok=True)
         engine = plugin.create(lower, upper, 2, context.seed, state_dir)
-        checkpoint = state_dir / "checkpoint.npz"
         history_path = state_dir / "history.npz"
-        history: list[dict] = []
-        if run.resume and checkpoint.exists():
-            engine.load_state(load_state(checkpoint))
-            # a kill between the two saves leaves one history row ahead of the checkpoint
-            history = [h for h in _load_history(history_path)
-                       if h["iteration"] <= engine.iteration]
+        population_path = state_dir / "population.npz"  # the last batch asked, for its rows
+        # a resume keeps the history; rows ahead of the checkpoint (a kill between the saves)
+        # are dropped when their iteration is redone, or at the end
+        history = _load_history(history_path) if run.resume else []
         reference = np.array([-p.hypervolume_reference.v_s_plus_m_s,
                               p.hypervolume_reference.q_stag_w_cm2])
         reference_front = _reference_front(p.reference_front_csv)
 
         def evaluate(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            designs = [dict(zip(DESIGN_VARIABLES, map(float, x), strict=True)) for x in X]
+            designs = [problem.point(x) for x in X]
             return _objectives(evaluator.evaluate_many(designs, workers=run.workers))
 
-        bar = tqdm(total=p.iterations, initial=engine.iteration, desc="mars_pareto",
-                   unit="it", disable=not run.progress)
-        started = time.perf_counter()
-        while engine.iteration < p.iterations:
-            X = engine.ask()
-            F, violation = evaluate(X)
-            engine.tell(X, F, violation)
+        bar = tqdm(total=p.iterations, desc="mars_pareto", unit="it", disable=not run.progress)
+
+        def record(engine: BatchOptimizer, info: IterationInfo) -> None:
+            """History and the batch's designs, saved before the driver's checkpoint."""
             _, front = engine.front()
             hv = metrics.hypervolume(front, reference) if len(front) else 0.0
             igd = (metrics.igd_plus(front, reference_front) if reference_front is not None
                    and len(front) else math.nan)
-            history.append({"iteration": engine.iteration, "evaluations": engine.n_evaluations,
-                            "feasible_fraction": float(np.mean(violation <= 0)),
+            history[:] = [h for h in history if h["iteration"] < info.iteration]
+            history.append({"iteration": info.iteration, "evaluations": info.n_evaluations,
+                            "feasible_fraction": info.feasible_fraction,
                             "front_size": len(front), "hypervolume": hv, "igd_plus": igd})
-            # checkpoint after the history, so that both describe the same iteration
             _save_history(history_path, history)
-            save_state(checkpoint, engine.state_dict())
-            bar.set_postfix(evals=engine.n_evaluations,
-                            feasible=f"{history[-1]['feasible_fraction']:.0%}",
+            save_state(population_path, {"x": np.asarray(info.X, dtype=float)})
+            bar.n = info.iteration
+            bar.set_postfix(evals=info.n_evaluations, feasible=f"{info.feasible_fraction:.0%}",
                             hv=f"{hv:.4g}")
-            bar.update(1)
+            bar.refresh()
+
+        started = time.perf_counter()
+        run_population(engine, evaluate, p.iterations, state_dir / "checkpoint.npz",
+                       on_iteration=record)
         bar.close()
+        history = [h for h in history if h["iteration"] <= engine.iteration]
         elapsed = time.perf_counter() - started
         context.write_table("history", pd.DataFrame(history))
+        population = self._write_population(context, evaluator, population_path)
+        if not len(engine.front()[0]):
+            reasons = population.infeasible_reason[~population.feasible.astype(bool)]
+            common = reasons.value_counts()
+            example = (f"; the final population's most common reason ({common.iloc[0]} of "
+                       f"{len(population)}): {common.index[0]}") if len(common) else ""
+            raise RunFailed(f"no feasible design in {engine.n_evaluations} evaluations{example}"
+                            " (every row is in population.parquet)")
         self._write_front(context, evaluator, engine, elapsed)
 
-    def _write_front(self, context: StudyContext, evaluator, engine, elapsed: float) -> None:
+    @staticmethod
+    def _write_population(context: StudyContext, evaluator: DesignEvaluator,
+                          path: Path) -> pd.DataFrame:
+        """The final iteration's designs, every one a row: feasible, or infeasible with the
+        reason (a bad plugin result names the plugin and the field) and its violation."""
+        X = load_state(path)["x"] if path.exists() else np.empty((0, len(
+            evaluator.problem.variables)))
+        rows = evaluator.evaluate_many([evaluator.problem.point(list(x)) for x in X],
+                                       workers=context.run_options.workers)
+        population = pd.DataFrame(rows, columns=None if rows else [
+            *evaluator.problem.variables, *RESULT_COLUMNS])
+        context.write_table("population", population)
+        return population
+
+    def _write_front(self, context: StudyContext, evaluator: DesignEvaluator, engine: Any,
+                     elapsed: float) -> None:
         p = self.params
         X, _ = engine.front()
-        rows = evaluator.evaluate_many([dict(zip(DESIGN_VARIABLES, map(float, x), strict=True))
-                                        for x in X], workers=context.validated.spec.run.workers)
+        rows = evaluator.evaluate_many([evaluator.problem.point(x) for x in X],
+                                       workers=context.run_options.workers)
         pareto = pd.DataFrame(rows).sort_values("q_stag_w_cm2", ignore_index=True)
         context.write_table("pareto", pareto)
         knee = metrics.knee_point(np.column_stack([-pareto.v_s_plus_m_s, pareto.q_stag_w_cm2]))
@@ -147,9 +205,8 @@ class MarsParetoStudy(Study):
                       engine.n_evaluations, elapsed)
         meshes = []
         for _, row in selected.iterrows():
-            shape = evaluator.geometry_cls(evaluator.geometry_cls.Params(**{
-                **evaluator.geometry_options, **{k: row[k] for k in DESIGN_VARIABLES[:-1]}}
-            )).build()
+            shape = evaluator.shape({name: row[name] for name in evaluator.problem.variables})
+            assert shape.mesh is not None  # a front design is feasible
             meshes.append((f"{row.label} (q = {row.q_stag_w_cm2:.0f} W/cm², V_s+ = "
                            f"{row.v_s_plus_m_s:.0f} m/s)", shape.mesh))
         three_views(meshes, context.run_dir / "shapes.png")

@@ -13,21 +13,30 @@ along the re-integrated segments), and optionally re-solved on twice the nodes.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
 from tqdm import tqdm
 
-from aga_studio.builtin.evaluation import DESIGN_VARIABLES, DesignEvaluator
+from aga_studio.builtin.evaluation import DesignEvaluator, EvaluationParams, build_evaluator
 from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.problem import DesignProblem
 from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
-from aga_studio.builtin.studies.mars_design import DesignParams, EvaluationParams, build_evaluator
 from aga_studio.builtin.trajectory import checked_solution
-from aga_studio.contracts import Study, StudyContext, TrajectoryOptimizer
+from aga_studio.contracts import (
+    GeometryModel,
+    Planet,
+    Plugin,
+    Study,
+    StudyContext,
+    TrajectoryOptimizer,
+)
 from aga_studio.errors import UserInputError
 from aga_studio.physics.flyby import (
     excess_speed_m_s,
@@ -39,6 +48,8 @@ from aga_studio.trajectory.ocp import TrajectorySolution
 from aga_studio.trajectory.verify import verify
 
 BUILTIN_PREFIX = "builtin:"
+#: columns of a vehicles CSV that are not design variables
+NOT_DESIGN_COLUMNS = ("vehicle", "q_stag_w_cm2", "v_s_plus_m_s")
 
 
 class MarsRefinementParams(EvaluationParams):
@@ -89,15 +100,14 @@ def read_vehicles_csv(name: str) -> list[Vehicle]:
         frame = pd.read_csv(path, comment="#")
     except (ValueError, UnicodeDecodeError) as error:
         raise ValueError(f"vehicles_csv: {path}: {error}") from None
-    missing = [c for c in ("vehicle", *DESIGN_VARIABLES, "q_stag_w_cm2")
-               if c not in frame.columns]
+    missing = [c for c in ("vehicle", "altitude_m", "q_stag_w_cm2") if c not in frame.columns]
     if missing:
         raise ValueError(f"vehicles_csv: {path}: missing columns {', '.join(missing)}")
     vehicles = []
     for number, row in enumerate(frame.itertuples(index=False), start=1):
         values = row._asdict()
         try:
-            design = {k: float(values[k]) for k in DESIGN_VARIABLES}
+            design = {k: float(v) for k, v in values.items() if k not in NOT_DESIGN_COLUMNS}
             limit = float(values["q_stag_w_cm2"])
         except (TypeError, ValueError):
             raise ValueError(f"vehicles_csv: {path}: row {number} has a non-number") from None
@@ -110,25 +120,41 @@ def read_vehicles_csv(name: str) -> list[Vehicle]:
     return vehicles
 
 
-def _pareto_vehicles(run_dir: str) -> list[Vehicle]:
+def _pareto_vehicles(run_dir: str, variables: tuple[str, ...]) -> list[Vehicle]:
     frame = pd.read_parquet(Path(run_dir).expanduser() / "selected.parquet")
-    return [Vehicle(str(row["label"]), {k: float(row[k]) for k in DESIGN_VARIABLES},
+    return [Vehicle(str(row["label"]), {k: float(row[k]) for k in variables},
                     float(row["q_stag_w_cm2"])) for _, row in frame.iterrows()]
 
 
 class MarsRefinementStudy(Study):
     Params = MarsRefinementParams
-    DesignParams = DesignParams
+    params: MarsRefinementParams
     summary = "optimal control of the AGA pass for chosen vehicles (paper V, Table 3)"
     tables = ("refinement", "trajectory")
+    takes_design = True
+
+    def check(self, models: Mapping[str, Plugin], planet: Planet,
+              design: Mapping[str, Any] | None) -> None:
+        geometry = models.get("geometry")
+        if not isinstance(geometry, GeometryModel):
+            raise ValueError("geometry: mars_refinement needs a geometry model")
+        problem = DesignProblem.of(geometry)
+        if design:
+            problem.complete(design)
+        elif self.params.pareto_run is None:
+            for vehicle in read_vehicles_csv(self.params.vehicles_csv):
+                problem.complete(vehicle.design, key=f"vehicles_csv ({vehicle.name})")
 
     def run(self, context: StudyContext) -> None:
         p = self.params
+        geometry = context.load_model("geometry")
+        assert isinstance(geometry, GeometryModel)
+        problem = DesignProblem.of(geometry)
         if context.config.get("design"):
-            vehicles = [Vehicle("design", DesignParams(**context.config["design"]).model_dump(),
+            vehicles = [Vehicle("design", problem.complete(context.config["design"]),
                                 p.q_max_w_cm2)]
         elif p.pareto_run is not None:
-            vehicles = _pareto_vehicles(p.pareto_run)
+            vehicles = _pareto_vehicles(p.pareto_run, problem.variables)
         else:
             vehicles = read_vehicles_csv(p.vehicles_csv)
         if p.vehicles is not None:
@@ -147,7 +173,7 @@ class MarsRefinementStudy(Study):
             update={"table_altitude_step_m": p.polar_altitude_step_m}), [low, high])
         optimizer = context.load_model("trajectory")
         assert isinstance(optimizer, TrajectoryOptimizer)
-        name = context.validated.models["trajectory"].name
+        name = context.model_name("trajectory")
         rows, trajectories = [], []
         for vehicle in vehicles:
             row, trajectory = self._refine(context, evaluator, optimizer, name, scenario,
@@ -190,7 +216,7 @@ class MarsRefinementStudy(Study):
                             history.time_s, np.radians(history.arc_angle_deg),
                             history.speed_m_s, history.cl)
         bar = tqdm(desc=f"refining {vehicle.name}", unit="iteration",
-                   disable=not context.validated.spec.run.progress)
+                   disable=not context.run_options.progress)
 
         def progress(iteration, objective, violation):
             bar.update(1)
@@ -210,9 +236,10 @@ class MarsRefinementStudy(Study):
         h_dense = check.dense_states[:, 0]
         rho_dense = evaluator.atmosphere.state(h_dense).density_kg_m3
         q_dense = np.asarray(evaluator.heating.stagnation(
-            rho_dense, check.dense_states[:, 2], vehicle.design["nose_radius_m"],
+            rho_dense, check.dense_states[:, 2], summary["body_nose_radius_m"],
             evaluator.material).q_total_w_cm2)
-        trajectory = self._trajectory(vehicle, evaluator, functions, solution)
+        trajectory = self._trajectory(vehicle, evaluator, functions, solution,
+                                      summary["body_nose_radius_m"])
         q_nodes = trajectory["q_total_w_cm2"].to_numpy()
         altitude = trajectory["altitude_m"].to_numpy()
         active = np.flatnonzero(q_nodes >= 0.999 * limit)
@@ -232,9 +259,9 @@ class MarsRefinementStudy(Study):
             l_over_d_fraction_bulk_median=float(np.median(
                 trajectory["l_over_d_fraction_of_max"].to_numpy()[bulk]))
             if bulk.any() else math.nan)
-        if p.node_doubling_check and "nodes" in type(optimizer).Params.model_fields:
-            finer = type(optimizer)(optimizer.params.model_copy(
-                update={"nodes": 2 * optimizer.params.nodes}))
+        nodes = getattr(optimizer.params, "nodes", None)
+        if p.node_doubling_check and isinstance(nodes, int):
+            finer = type(optimizer)(optimizer.params.model_copy(update={"nodes": 2 * nodes}))
             doubled = checked_solution(plugin_name, problem, finer.solve(problem, guess))
             v_doubled = self._outcome(scenario, doubled)["v_s_plus_m_s"]
             row.update(v_s_plus_doubled_nodes_m_s=v_doubled,
@@ -268,7 +295,7 @@ class MarsRefinementStudy(Study):
 
     @staticmethod
     def _trajectory(vehicle: Vehicle, evaluator: DesignEvaluator, functions,
-                    solution: TrajectorySolution) -> pd.DataFrame:
+                    solution: TrajectorySolution, nose_radius_m: float) -> pd.DataFrame:
         x, lam = solution.states, solution.controls[:, 0]
         n = solution.time_s.size
         cl, cd = (np.asarray(v).ravel() for v in functions.coefficients.map(n)(lam, x[:, 0]))
@@ -276,7 +303,7 @@ class MarsRefinementStudy(Study):
         cl_best, cd_best = (np.asarray(v).ravel()
                             for v in functions.coefficients.map(n)(np.ones(n), x[:, 0]))
         rho = evaluator.atmosphere.state(x[:, 0]).density_kg_m3
-        heat = evaluator.heating.stagnation(rho, x[:, 2], vehicle.design["nose_radius_m"],
+        heat = evaluator.heating.stagnation(rho, x[:, 2], nose_radius_m,
                                             evaluator.material)
         return pd.DataFrame({
             "vehicle": vehicle.name, "node": np.arange(n), "time_s": solution.time_s,

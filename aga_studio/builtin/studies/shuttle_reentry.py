@@ -57,6 +57,7 @@ def case_name(limit: float | None) -> str:
 
 class ShuttleReentryStudy(Study):
     Params = ShuttleReentryParams
+    params: ShuttleReentryParams
     summary = "Betts' shuttle maximum-crossrange reentry (validation of trajectory optimizers)"
     tables = ("solution", "trajectory")
 
@@ -65,7 +66,8 @@ class ShuttleReentryStudy(Study):
         planet = context.planet
         data = ShuttleData(
             mu_m3_s2=planet.mu_m3_s2, planet_radius_m=planet.radius_m, mass_kg=p.mass_kg,
-            reference_area_m2=p.reference_area_m2, lift=tuple(p.lift), drag=tuple(p.drag),
+            reference_area_m2=p.reference_area_m2, lift=(p.lift[0], p.lift[1]),
+            drag=(p.drag[0], p.drag[1], p.drag[2]),
             initial_altitude_m=p.initial_altitude_m, initial_speed_m_s=p.initial_speed_m_s,
             initial_gamma_rad=math.radians(p.initial_gamma_deg),
             final_altitude_m=p.final_altitude_m, final_speed_m_s=p.final_speed_m_s,
@@ -75,7 +77,7 @@ class ShuttleReentryStudy(Study):
                                   np.log(context.atmosphere.state(altitudes).density_kg_m3))
         optimizer = context.load_model("trajectory")
         assert isinstance(optimizer, TrajectoryOptimizer)
-        name = context.validated.models["trajectory"].name
+        name = context.model_name("trajectory")
         outputs = shuttle_functions(data, log_density)["outputs"]
         guess = straight_line_guess(data, p.guess_final_time_s)
         rows, trajectories = [], []
@@ -83,7 +85,7 @@ class ShuttleReentryStudy(Study):
             case = case_name(limit)
             problem = shuttle_problem(data, limit, log_density)
             bar = tqdm(desc=f"shuttle, {case}", unit="iteration",
-                       disable=not context.validated.spec.run.progress)
+                       disable=not context.run_options.progress)
 
             def progress(iteration, objective, violation, bar=bar):
                 bar.update(1)

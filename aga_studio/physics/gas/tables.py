@@ -412,7 +412,7 @@ def _write_cache(path: Path, tables: FlowTables) -> None:
     tmp = path.parent / f".{path.stem}.{socket.gethostname()}.{os.getpid()}.tmp"
     try:
         with open(tmp, "wb") as fh:
-            np.savez(fh, **tables.to_arrays())
+            np.savez(fh, **tables.to_arrays())  # type: ignore[arg-type]  # numpy's stub
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

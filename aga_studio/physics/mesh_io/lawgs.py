@@ -208,9 +208,9 @@ def read_lawgs(path: PathLike) -> tuple[str, list[LawgsObject]]:
                 name=name,
                 points=pts,
                 isyml=isyml,
-                rotation_deg=tuple(reals[0:3]),
-                translation=tuple(reals[3:6]),
-                scale=tuple(reals[6:9]),
+                rotation_deg=(reals[0], reals[1], reals[2]),
+                translation=(reals[3], reals[4], reals[5]),
+                scale=(reals[6], reals[7], reals[8]),
                 isymg=isymg,
             )
         )
@@ -239,7 +239,9 @@ def lawgs_to_mesh(
     :func:`aga_studio.physics.mesh.regions_from_normals`.
     """
     lookup = {k.strip().lower(): v for k, v in (region_map or {}).items()}
-    all_pts, all_tris, all_reg = [], [], []
+    all_pts: list[np.ndarray] = []
+    all_tris: list[np.ndarray] = []
+    all_reg: list[np.ndarray] = []
     owners: list[tuple[str, int, int]] = []  # (object, first triangle, panels per row)
     offset = 0
     for obj in objects:

@@ -65,15 +65,15 @@ its agreement with the tables' own lookups.
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 
-from .gas.tables import FlowTables
-from .mesh import LEADING_EDGE, NOSE, REGIONS, PanelMesh
+from ..gas.tables import FlowTables
+from ..mesh import LEADING_EDGE, NOSE, REGIONS, PanelMesh
+from .lookup import incidence_lookup
+from .polar import AeroCoefficients
 
 WINDWARD_METHODS = ("newtonian", "tangent_wedge", "base")
 LEEWARD_METHODS = ("prandtl_meyer", "newtonian")
@@ -96,7 +96,6 @@ PAPER_WALL_TEMPERATURE_K: Mapping[str, float] = {
 }
 
 _NEWTONIAN, _TANGENT_WEDGE, _BASE = range(3)
-_LOOKUP_INTERVALS_PER_UNIT = 32768  # grid intervals per unit of sin(theta)
 
 
 @dataclass(frozen=True)
@@ -167,186 +166,6 @@ class PanelMethodOptions:
             raise ValueError(f"edge_running_length must be from_nose or mesh, not "
                              f"{self.edge_running_length!r}")
 
-
-@dataclass(frozen=True, eq=False)
-class AeroCoefficients:
-    """Force and moment coefficients over the angles of attack; every array has shape (A,).
-
-    C_L, C_D on ``reference_area_m2``; C_m on that area and ``reference_length_m``, about
-    ``moment_reference_m`` (body frame, m), positive nose up. ``*_pressure`` and ``*_friction``
-    are the two parts; the totals are their sums. l_over_d = cl / cd.
-    """
-
-    alpha_rad: np.ndarray
-    cl: np.ndarray
-    cd: np.ndarray
-    cm: np.ndarray
-    l_over_d: np.ndarray
-    cl_pressure: np.ndarray
-    cd_pressure: np.ndarray
-    cm_pressure: np.ndarray
-    cl_friction: np.ndarray
-    cd_friction: np.ndarray
-    cm_friction: np.ndarray
-    reference_area_m2: float
-    reference_length_m: float
-    moment_reference_m: tuple[float, float, float]
-
-    @property
-    def alpha_deg(self) -> np.ndarray:
-        return np.degrees(self.alpha_rad)
-
-    def columns(self) -> dict[str, np.ndarray]:
-        """Arrays by name (alpha_deg, cl, cd, cm, l_over_d and the pressure/friction parts)."""
-        return {
-            "alpha_deg": self.alpha_deg,
-            "cl": self.cl,
-            "cd": self.cd,
-            "cm": self.cm,
-            "l_over_d": self.l_over_d,
-            "cl_pressure": self.cl_pressure,
-            "cd_pressure": self.cd_pressure,
-            "cm_pressure": self.cm_pressure,
-            "cl_friction": self.cl_friction,
-            "cd_friction": self.cd_friction,
-            "cm_friction": self.cm_friction,
-        }
-
-
-@dataclass(frozen=True)
-class DragPolar:
-    """Least-squares quadratic drag polar C_D = p1 C_L^2 + p2 C_L + p3 (paper Eq. 14)."""
-
-    p1: float
-    p2: float
-    p3: float
-    rms_residual: float  # root-mean-square of C_D - fit over the fitted points
-
-    def cd(self, cl):
-        cl = np.asarray(cl, dtype=float)
-        return (self.p1 * cl + self.p2) * cl + self.p3
-
-
-@dataclass(frozen=True)
-class LiftToDragMax:
-    """(L/D)_max and its angle of attack, refined by a parabola through the best three samples."""
-
-    l_over_d: float
-    alpha_rad: float
-    interior: bool  # False if the maximum is at an end of the sampled range (not refined)
-
-    @property
-    def alpha_deg(self) -> float:
-        return math.degrees(self.alpha_rad)
-
-
-# --------------------------------------------------------------------------- lookup resampling
-
-
-class IncidenceLookup:
-    """C_p and T_e of the tangent-wedge (sin theta > 0) and Prandtl-Meyer (sin theta < 0) branches
-    of one FlowTables, on a grid uniform in s = sin(theta) over [-1, 1].
-
-    Nodes are s_k = s0 + k ds with ds = sin(theta_max) / N, so detachment is a node; each interval
-    stores its own end values (left limit, slope), so the jump from the tangent-wedge solution to
-    the tables' modified-Newtonian fallback at detachment is represented exactly.
-    """
-
-    def __init__(self, tables: FlowTables, intervals_per_unit: int = _LOOKUP_INTERVALS_PER_UNIT):
-        s_det = math.sin(tables.theta_max)
-        n_w = max(4, math.ceil(s_det * intervals_per_unit))
-        ds = s_det / n_w
-        n_l = math.ceil(1.0 / ds)  # leeward intervals: s from -n_l ds <= -1 to 0
-        n_d = max(1, math.ceil((1.0 - s_det) / ds))  # detached intervals up to >= 1
-        k = np.arange(-n_l, n_w + n_d + 1)
-        s = k * ds
-        s[n_l] = 0.0
-        s[n_l + n_w] = s_det
-        theta = np.arcsin(np.clip(s, -1.0, 1.0))
-        cp = np.empty(s.shape)
-        te = np.empty(s.shape)
-        lee = k < 0
-        ex = tables.edge_state_leeward(-theta[lee])
-        cp[lee], te[lee] = ex.cp, ex.t_e
-        ob = tables.edge_state(theta[~lee])
-        cp[~lee], te[~lee] = ob.cp, ob.t_e
-        # interval values: left end (right limit at the node), right end (left limit)
-        left_cp, right_cp = cp[:-1].copy(), cp[1:].copy()
-        left_te, right_te = te[:-1].copy(), te[1:].copy()
-        # intervals starting at detachment begin from the detached (Newtonian) side
-        det = tables.edge_state(np.array([np.nextafter(tables.theta_max, np.inf)]))
-        left_cp[n_l + n_w] = det.cp[0]
-        left_te[n_l + n_w] = det.t_e[0]
-        self.s0 = float(s[0])
-        self.inv_ds = 1.0 / ds
-        self.n_intervals = s.size - 1
-        self.s_detachment = s_det
-        self.cp0 = left_cp
-        self.cp_slope = right_cp - left_cp
-        self.te0 = left_te
-        self.te_slope = right_te - left_te
-
-    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(C_p, T_e) at s = sin(theta), any shape, |s| <= 1."""
-        x = s - self.s0
-        x *= self.inv_ds
-        i = x.astype(np.intp)  # x >= 0: truncation is floor
-        np.clip(i, 0, self.n_intervals - 1, out=i)
-        x -= i
-        cp = self.cp_slope.take(i)
-        cp *= x
-        cp += self.cp0.take(i)
-        te = self.te_slope.take(i)
-        te *= x
-        te += self.te0.take(i)
-        return cp, te
-
-    @cached_property
-    def _lists(self):
-        # python lists for the scalar lookup of the reference loop (built only if it is used)
-        return (self.cp0.tolist(), self.cp_slope.tolist(), self.te0.tolist(),
-                self.te_slope.tolist())
-
-    def scalar(self, s: float) -> tuple[float, float]:
-        """Same as __call__ for one float (for the reference loop)."""
-        cp0, cps, te0, tes = self._lists
-        x = (s - self.s0) * self.inv_ds
-        i = min(max(int(x), 0), self.n_intervals - 1)
-        f = x - i
-        return cp0[i] + cps[i] * f, te0[i] + tes[i] * f
-
-
-_LOOKUPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def incidence_lookup(tables: FlowTables) -> IncidenceLookup:
-    """The resampled lookup of a FlowTables object, built on first use and kept while it lives."""
-    lookup = _LOOKUPS.get(tables)
-    if lookup is None:
-        lookup = IncidenceLookup(tables)
-        _LOOKUPS[tables] = lookup
-    return lookup
-
-
-def lookup_accuracy(tables: FlowTables, n: int = 20001) -> dict[str, float]:
-    """Max relative differences between the resampled lookup and the tables' own lookups, over
-    deflections 0.5 deg .. 99.9 % of detachment and expansions 0.5 deg .. 99 % of the limit."""
-    lk = incidence_lookup(tables)
-    theta = np.linspace(math.radians(0.5), 0.999 * tables.theta_max, n)
-    cp, te = lk(np.sin(theta))
-    ob = tables.edge_state(theta)
-    delta = np.linspace(math.radians(0.5), 0.99 * min(tables.expansion_max, 0.5 * math.pi), n)
-    cpl, tel = lk(-np.sin(delta))
-    ex = tables.edge_state_leeward(delta)
-    return {
-        "windward_cp": float(np.max(np.abs(cp / ob.cp - 1.0))),
-        "windward_te": float(np.max(np.abs(te / ob.t_e - 1.0))),
-        "leeward_cp": float(np.max(np.abs(cpl / ex.cp - 1.0))),
-        "leeward_te": float(np.max(np.abs(tel / ex.t_e - 1.0))),
-    }
-
-
-# --------------------------------------------------------------------------- the panel method
 
 
 def _reference_geometry(mesh, reference_area_m2, reference_length_m, moment_reference_m):
@@ -518,15 +337,11 @@ def _coefficients(alpha, pressure, friction, s_ref, c_ref, r_ref) -> AeroCoeffic
     cd_f = (cx_f * ca + cz_f * sa) * inv_s
     cl_f = (cz_f * ca - cx_f * sa) * inv_s
     cm_f = my_f * (inv_s / c_ref)
-    cl, cd = cl_p + cl_f, cd_p + cd_f
-    with np.errstate(divide="ignore", invalid="ignore"):
-        l_over_d = cl / cd
     return AeroCoefficients(
         alpha_rad=alpha,
-        cl=cl,
-        cd=cd,
+        cl=cl_p + cl_f,
+        cd=cd_p + cd_f,
         cm=cm_p + cm_f,
-        l_over_d=l_over_d,
         cl_pressure=cl_p,
         cd_pressure=cd_p,
         cm_pressure=cm_p,
@@ -538,133 +353,3 @@ def _coefficients(alpha, pressure, friction, s_ref, c_ref, r_ref) -> AeroCoeffic
         moment_reference_m=r_ref,
     )
 
-
-def panel_aerodynamics_loop(
-    mesh: PanelMesh,
-    tables: FlowTables,
-    alpha_rad,
-    options: PanelMethodOptions | None = None,
-    *,
-    reference_area_m2: float | None = None,
-    reference_length_m: float | None = None,
-    moment_reference_m: tuple[float, float, float] | None = None,
-) -> AeroCoefficients:
-    """Straightforward per-panel, per-angle Python loop of the same method (same lookup, same
-    formulas, scalar arithmetic): the reference for tests and the benchmark. Slow."""
-    options = options or PanelMethodOptions()
-    options.validate()
-    alpha = _alpha_array(alpha_rad)
-    s_ref, c_ref, r_ref = _reference_geometry(
-        mesh, reference_area_m2, reference_length_m, moment_reference_m
-    )
-    methods = options.region_methods()
-    walls = options.region_wall_temperatures()
-    lookup = incidence_lookup(tables)
-    fs = tables.freestream
-    cp_max = tables.cp_max
-    cp_base = (options.base_pressure_ratio - 1.0) * fs.p / fs.q
-    normals = mesh.normals.tolist()
-    centroids = mesh.centroids.tolist()
-    areas = mesh.areas.tolist()
-    regions = mesh.region.tolist()
-    runs = running_length(mesh, options).tolist()
-    out = {k: np.zeros(alpha.shape) for k in ("cxp", "czp", "myp", "cxf", "czf", "myf")}
-    for ia, a in enumerate(alpha.tolist()):
-        v = (math.cos(a), 0.0, math.sin(a))
-        sums = [0.0] * 6
-        for f in range(len(areas)):
-            n = normals[f]
-            area = areas[f]
-            reg = regions[f]
-            method = methods[reg]
-            s = -(v[0] * n[0] + v[1] * n[1] + v[2] * n[2])
-            s = min(max(s, -1.0), 1.0)
-            if s > 0.0:
-                cp, te = lookup.scalar(s)
-                if method != "tangent_wedge":
-                    cp = cp_max * s * s
-            elif method == "base":
-                cp, te = cp_base, fs.t
-            elif options.leeward_method == "newtonian":
-                cp, te = 0.0, fs.t
-            else:
-                cp, te = lookup.scalar(s)
-            d = [centroids[f][i] - r_ref[i] for i in range(3)]
-            fx, fz = -cp * area * n[0], -cp * area * n[2]
-            sums[0] += fx
-            sums[1] += fz
-            sums[2] += d[2] * fx - d[0] * fz
-            if not options.friction:
-                continue
-            # friction direction -(V x n) x n
-            vxn = (v[1] * n[2] - v[2] * n[1], v[2] * n[0] - v[0] * n[2], v[0] * n[1] - v[1] * n[0])
-            t = (
-                -(vxn[1] * n[2] - vxn[2] * n[1]),
-                -(vxn[2] * n[0] - vxn[0] * n[2]),
-                -(vxn[0] * n[1] - vxn[1] * n[0]),
-            )
-            t_norm = math.sqrt(t[0] ** 2 + t[1] ** 2 + t[2] ** 2)
-            if t_norm <= 1e-12:
-                continue
-            x = runs[f]
-            re_x = fs.rho * fs.velocity * x / fs.mu
-            t_ref = te if options.chapman_rubesin == "edge" else fs.t
-            chapman = (walls[reg] / t_ref) ** (options.omega - 1.0) if t_ref > 0.0 else 0.0
-            p_ratio = max(1.0 + cp * fs.q / fs.p, 0.0)
-            cf = 0.664 * math.sqrt(chapman * p_ratio) / math.sqrt(re_x)
-            ffx, ffz = cf * area * t[0] / t_norm, cf * area * t[2] / t_norm
-            sums[3] += ffx
-            sums[4] += ffz
-            sums[5] += d[2] * ffx - d[0] * ffz
-        for key, value in zip(out, sums, strict=True):
-            out[key][ia] = value
-    return _coefficients(alpha, (out["cxp"], out["czp"], out["myp"]),
-                         (out["cxf"], out["czf"], out["myf"]), s_ref, c_ref, r_ref)
-
-
-# --------------------------------------------------------------------------- polar post-processing
-
-
-def fit_drag_polar(cl, cd) -> DragPolar:
-    """Least-squares fit C_D = p1 C_L^2 + p2 C_L + p3 (paper Eq. 14) over the given points (pick
-    the angle range before calling; at least 3 finite points)."""
-    cl = np.asarray(cl, dtype=float).ravel()
-    cd = np.asarray(cd, dtype=float).ravel()
-    if cl.shape != cd.shape:
-        raise ValueError("cl and cd must have the same length")
-    ok = np.isfinite(cl) & np.isfinite(cd)
-    cl, cd = cl[ok], cd[ok]
-    if cl.size < 3:
-        raise ValueError("a quadratic drag polar needs at least 3 finite points")
-    design = np.column_stack([cl * cl, cl, np.ones_like(cl)])
-    (p1, p2, p3), *_ = np.linalg.lstsq(design, cd, rcond=None)
-    resid = cd - design @ np.array([p1, p2, p3])
-    return DragPolar(float(p1), float(p2), float(p3), float(np.sqrt(np.mean(resid**2))))
-
-
-def max_lift_to_drag(alpha_rad, l_over_d) -> LiftToDragMax:
-    """(L/D)_max over sampled angles, refined by the vertex of the parabola through the best sample
-    and its two neighbours (any spacing); an end-point maximum is returned as sampled."""
-    alpha = np.asarray(alpha_rad, dtype=float).ravel()
-    ld = np.asarray(l_over_d, dtype=float).ravel()
-    if alpha.shape != ld.shape or alpha.size == 0:
-        raise ValueError("alpha_rad and l_over_d must be non-empty and of the same length")
-    order = np.argsort(alpha)
-    alpha, ld = alpha[order], ld[order]
-    masked = np.where(np.isfinite(ld), ld, -np.inf)
-    i = int(np.argmax(masked))
-    if not np.isfinite(masked[i]):
-        raise ValueError("no finite L/D")
-    if i == 0 or i == alpha.size - 1 or not np.all(np.isfinite(ld[i - 1 : i + 2])):
-        return LiftToDragMax(float(ld[i]), float(alpha[i]), interior=False)
-    x0, x1, x2 = alpha[i - 1 : i + 2]
-    y0, y1, y2 = ld[i - 1 : i + 2]
-    # Newton form p(x) = y0 + d01 (x - x0) + curv (x - x0)(x - x1) through the three points
-    d01, d12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
-    curv = (d12 - d01) / (x2 - x0)
-    if not curv < 0.0:  # flat top: keep the sample
-        return LiftToDragMax(float(y1), float(x1), interior=True)
-    xv = 0.5 * (x0 + x1) - d01 / (2.0 * curv)  # p'(xv) = 0; within [x0, x2] as y1 is the max
-    xv = min(max(xv, x0), x2)
-    yv = y0 + (xv - x0) * (d01 + curv * (xv - x1))
-    return LiftToDragMax(float(yv), float(xv), interior=True)
