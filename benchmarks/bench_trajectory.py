@@ -46,11 +46,11 @@ def mars_problem(cache: str):
     scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
                            planet.atmosphere_interface_altitude_m, 10000.0, 23312.4,
                            math.radians(102.0))
-    evaluator = design_evaluator(run, altitudes_m=(10000.0, 105000.0))
+    evaluator = design_evaluator(run, altitudes_m=(10000.0, 100000.0))
     vehicle = read_vehicles_csv("builtin:mars_refinement_vehicles.csv")[0]
     start = time.perf_counter()
     models, _ = vehicle_models(evaluator, vehicle.design, scenario,
-                               polar_altitudes(10000.0, 105000.0, 5000.0), 15000.0)
+                               polar_altitudes(10000.0, 100000.0, 5000.0), 15000.0)
     problem, _ = aga_problem(scenario, models, vehicle.q_max_w_cm2, 15000.0)
     _, history = evaluator.evaluate(vehicle.design, with_history=True)
     guess = glide_guess(scenario, models.vehicle, vehicle.design["altitude_m"], history.time_s,

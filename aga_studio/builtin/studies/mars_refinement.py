@@ -168,7 +168,7 @@ class MarsRefinementStudy(Study):
                                planet.atmosphere_interface_altitude_m, p.v_inf_minus_m_s,
                                p.heliocentric_speed_m_s, math.radians(p.approach_angle_deg))
         low = p.min_altitude_m - 5000.0
-        high = scenario.interface_altitude_m + 5000.0
+        high = scenario.interface_altitude_m  # the gas tables stop at the interface
         evaluator = build_evaluator(context, p.model_copy(
             update={"table_altitude_step_m": p.polar_altitude_step_m}), [low, high])
         optimizer = context.load_model("trajectory")
