@@ -5,15 +5,21 @@
     evaluator = design_evaluator(run, altitudes_m=(30000.0, 40000.0))
     row, history = evaluator.evaluate({"length_m": 20.0, ..., "altitude_m": 30000.0})
     rows = evaluator.evaluate_many(designs, workers=2)
+
+    from aga_studio.api import thermal_history                       # wall temperatures
+    frame = thermal_history(run, glide_history, design, altitude_m=design["altitude_m"])
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+
+import pandas as pd
 
 from aga_studio.builtin.evaluation import DesignEvaluator
 from aga_studio.builtin.studies.mars_design import build_evaluator
+from aga_studio.builtin.thermal import VehicleThermal, check_trajectory_columns
 from aga_studio.composition import preflight
 from aga_studio.runner import RunContext
 from aga_studio.spec import ValidatedRun
@@ -30,3 +36,35 @@ def design_evaluator(run: ValidatedRun, altitudes_m: Sequence[float]) -> DesignE
     `altitudes_m` (built once, then from the disk cache; compose with run.cache_dir=DIR to
     choose where)."""
     return build_evaluator(RunContext(Path.cwd(), run, {}), run.study.params, list(altitudes_m))
+
+
+#: altitude spacing of the polars that give the angle of attack (as mars_refinement samples them)
+THERMAL_POLAR_STEP_M = 5000.0
+
+
+def thermal_history(run: ValidatedRun, trajectory: pd.DataFrame, design: Mapping[str, float], *,
+                    altitude_m: float | None = None, vehicle: str = "vehicle",
+                    leading_edge_stations: int = 50, centerline_stations: int = 50
+                    ) -> pd.DataFrame:
+    """Wall temperatures along any trajectory table, in the long format of the mars_temperatures
+    study's temperature_history.parquet (vehicle, node, time_s, region in stagnation /
+    leading_edge / centerline, station_m, q_conv/q_rad/q_total_w_cm2, wall_temp_k, margin_k).
+
+    trajectory: columns time_s, speed_m_s, altitude_m (or pass altitude_m for a table flown at one
+    altitude, as the equilibrium glide's glide_history) and cl or angle_of_attack_deg, e.g. a
+    mars_refinement trajectory.parquet (one vehicle's rows) or a mars_design glide_history.
+    design: the waverider design vector (length_m ... nose_radius_m). The models (heating plugin,
+    material, aerodynamics for the angle of attack) are those of `run`, a configuration composed
+    with compose(); the polars come at 5 km altitude nodes from the gas-table cache.
+    Missing columns raise UserInputError naming them."""
+    check_trajectory_columns(list(trajectory.columns), "trajectory", altitude_m is not None)
+    altitudes = (trajectory["altitude_m"].to_numpy(dtype=float) if "altitude_m" in trajectory
+                 else [float(altitude_m)])
+    params = run.study.params.model_copy(update={"table_altitude_step_m": getattr(
+        run.study.params, "polar_altitude_step_m", THERMAL_POLAR_STEP_M)})
+    evaluator = build_evaluator(RunContext(Path.cwd(), run, {}), params,
+                                [float(min(altitudes)), float(max(altitudes))])
+    model = VehicleThermal.from_design(evaluator, design,
+                                       leading_edge_stations=leading_edge_stations,
+                                       centerline_stations=centerline_stations)
+    return model.history_frame(trajectory, vehicle, altitude_m)

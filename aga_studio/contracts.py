@@ -142,9 +142,10 @@ class HeatingModel(Plugin):
 
     @abstractmethod
     def leading_edge(self, density_kg_m3, speed_m_s, radius_m: float, sweep_rad, x_m,
-                     angle_of_attack_rad: float, material: Material) -> HeatingResult:
+                     angle_of_attack_rad, material: Material) -> HeatingResult:
         """Leading edge of radius radius_m as swept cylinder plus flat plate; sweep_rad and the
-        running length x_m (m) are arrays along the edge."""
+        running length x_m (m) are arrays along the edge; angle_of_attack_rad a float or an
+        array broadcasting with the others (one per trajectory node: mars_temperatures)."""
 
     @abstractmethod
     def centerline(self, density_kg_m3, speed_m_s, x_m, incidence_rad,

@@ -4,7 +4,7 @@
 #   aga-studio run +study=mars_temperatures                       refines Table 2's vehicles first
 #   aga-studio run +study=mars_temperatures study.refinement_run=outputs/mars_refinement
 #   aga-studio run +study=mars_temperatures study.figure_vehicles=all study.field_times_s='[100,300]'
-#   aga-studio run +study=mars_temperatures study.trajectory_file=FILE design.length_m=20 ...
+#   aga-studio run +study=mars_temperatures study.trajectory_file=FILE +design.length_m=20 ...
 # Without study.refinement_run the refinement runs first with mars_refinement's keys (below), and
 # its tables and Figs. 9-13 are written to this run directory as well.
 defaults:
