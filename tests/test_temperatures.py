@@ -319,3 +319,26 @@ def test_mesh_without_leading_edge_panels_exits_2(workdir, soln1_mesh):
     assert len(lines) == 1 and "no leading_edge panels" in lines[0]
     assert str(mesh_path) in lines[0]
     assert not (workdir / "run" / "temperature_history.parquet").exists()
+
+
+def test_a_killed_run_resumes_after_the_refinement(temperatures_run, work):
+    """Killed after the refinement's tables: the rerun into the same directory reuses them."""
+    import json
+    import shutil
+
+    resumed = work / "resumed"
+    resumed.mkdir()
+    for name in ("refinement.parquet", "trajectory.parquet", "provenance.json"):
+        shutil.copy2(temperatures_run / name, resumed / name)
+    shutil.copytree(temperatures_run / ".hydra", resumed / ".hydra")
+    provenance = json.loads((resumed / "provenance.json").read_text())
+    (resumed / "provenance.json").write_text(json.dumps({**provenance, "status": "running"}))
+    stamp = (resumed / "refinement.parquet").stat().st_mtime_ns
+    result = run_cli("run", "+study=mars_temperatures", "study.vehicles=[soln1,soln3]",
+                     "run.progress=false", f"run.cache_dir={work / 'cache'}",
+                     "hydra.run.dir=resumed", cwd=work)
+    assert result.returncode == 0, result.stderr
+    assert (resumed / "refinement.parquet").stat().st_mtime_ns == stamp  # not refined again
+    pd.testing.assert_frame_equal(
+        pd.read_parquet(resumed / "temperature_peaks.parquet"),
+        pd.read_parquet(temperatures_run / "temperature_peaks.parquet"))

@@ -10,6 +10,8 @@ Where the trajectories come from (one of, in this order):
   mars_refinement run (nothing is recomputed but the vehicles' polars, from the gas-table cache);
 - neither: the study runs the refinement itself first, with the same keys as mars_refinement
   (its tables and figures land in this run directory too), so that one command gives everything.
+  A killed run resumes after the refinement if its tables were written (rerun into the same
+  hydra.run.dir).
 
 Tables: temperature_history (long format: vehicle, node, time, region, station, q conv/rad/total,
 T_w, margin to material.max_temperature_k), temperature_peaks (per vehicle and region: peak T_w,
@@ -24,6 +26,7 @@ incidence_deg, method).
 
 from __future__ import annotations
 
+import logging
 import math
 from pathlib import Path
 from typing import Literal
@@ -50,7 +53,7 @@ from aga_studio.builtin.thermal import (
     surface_views,
     temperature_maps,
 )
-from aga_studio.contracts import StudyContext
+from aga_studio.contracts import Study, StudyContext
 from aga_studio.errors import UserInputError
 from aga_studio.physics import thermal
 from aga_studio.physics.mesh_io import MeshFileError, import_mesh, write_vtk
@@ -58,6 +61,8 @@ from aga_studio.store import atomic_path
 
 #: the peak-heating arc: nodes whose stagnation q is within 1 % of its maximum
 PEAK_ARC_FRACTION = 0.99
+log = logging.getLogger("aga_studio")
+
 REFINEMENT_COLUMNS = ("vehicle", *DESIGN_VARIABLES, "converged", "q_max_w_cm2",
                       "time_heating_limit_active_s")
 
@@ -145,7 +150,7 @@ class MarsTemperaturesParams(MarsRefinementParams):
         return self
 
 
-class MarsTemperaturesStudy(MarsRefinementStudy):
+class MarsTemperaturesStudy(Study):
     Params = MarsTemperaturesParams
     DesignParams = DesignParams
     summary = "wall temperatures along refined trajectories and surface fields (paper V, " \
@@ -162,9 +167,14 @@ class MarsTemperaturesStudy(MarsRefinementStudy):
         if p.refinement_run is not None:
             source = Path(p.refinement_run).expanduser()
         else:  # the refinement first, in this run directory
-            fields = {k: getattr(p, k) for k in MarsRefinementParams.model_fields}
-            MarsRefinementStudy(MarsRefinementParams(**fields)).run(context)
             source = context.run_dir
+            finished = all((source / f"{name}.parquet").is_file()
+                           for name in MarsRefinementStudy.tables)
+            if finished:  # a killed run of this configuration (the runner checked its hash)
+                log.info("%s: reusing the refinement tables of the interrupted run", source)
+            else:
+                fields = {k: getattr(p, k) for k in MarsRefinementParams.model_fields}
+                MarsRefinementStudy(MarsRefinementParams(**fields)).run(context)
         refinement = pd.read_parquet(source / "refinement.parquet")
         trajectories = pd.read_parquet(source / "trajectory.parquet")
         if p.vehicles is not None:
