@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -58,12 +59,14 @@ def thermal_history(run: ValidatedRun, trajectory: pd.DataFrame, design: Mapping
     with compose(); the polars come at 5 km altitude nodes from the gas-table cache.
     Missing columns raise UserInputError naming them."""
     check_trajectory_columns(list(trajectory.columns), "trajectory", altitude_m is not None)
-    altitudes = (trajectory["altitude_m"].to_numpy(dtype=float) if "altitude_m" in trajectory
-                 else [float(altitude_m)])
-    params = run.study.params.model_copy(update={"table_altitude_step_m": getattr(
-        run.study.params, "polar_altitude_step_m", THERMAL_POLAR_STEP_M)})
-    evaluator = build_evaluator(RunContext(Path.cwd(), run, {}), params,
-                                [float(min(altitudes)), float(max(altitudes))])
+    step = getattr(run.study.params, "polar_altitude_step_m", THERMAL_POLAR_STEP_M)
+    params = run.study.params.model_copy(update={"table_altitude_step_m": step})
+    if "altitude_m" in trajectory:  # polar nodes on multiples of the step, as the studies place
+        h = trajectory["altitude_m"].to_numpy(dtype=float)  # them: the same alpha everywhere
+        span = [step * math.floor(h.min() / step), step * math.ceil(h.max() / step)]
+    else:  # one altitude: the polar at that altitude itself
+        span = [float(altitude_m), float(altitude_m)]
+    evaluator = build_evaluator(RunContext(Path.cwd(), run, {}), params, span)
     model = VehicleThermal.from_design(evaluator, design,
                                        leading_edge_stations=leading_edge_stations,
                                        centerline_stations=centerline_stations)

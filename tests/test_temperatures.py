@@ -342,3 +342,26 @@ def test_a_killed_run_resumes_after_the_refinement(temperatures_run, work):
     pd.testing.assert_frame_equal(
         pd.read_parquet(resumed / "temperature_peaks.parquet"),
         pd.read_parquet(temperatures_run / "temperature_peaks.parquet"))
+
+
+def test_the_api_function_gives_the_study_table(temperatures_run, work):
+    """aga_studio.api.thermal_history on one vehicle's trajectory.parquet rows: the study's own
+    temperature_history rows of that vehicle."""
+    from aga_studio.api import compose, thermal_history
+
+    run = compose("mars_temperatures", [f"run.cache_dir={work / 'cache'}",
+                                        "run.progress=false"])
+    refinement = pd.read_parquet(temperatures_run / "refinement.parquet")
+    row = refinement[refinement.vehicle == "soln3"].iloc[0]
+    design = {k: float(row[k]) for k in ("length_m", "width_m", "theta_deg", "delta_deg", "m",
+                                         "n", "nose_radius_m", "altitude_m")}
+    trajectory = pd.read_parquet(temperatures_run / "trajectory.parquet")
+    frame = thermal_history(run, trajectory[trajectory.vehicle == "soln3"], design,
+                            vehicle="soln3")
+    study = pd.read_parquet(temperatures_run / "temperature_history.parquet")
+    study = study[study.vehicle == "soln3"].reset_index(drop=True)
+    pd.testing.assert_frame_equal(frame, study)
+    from aga_studio.errors import UserInputError
+
+    with pytest.raises(UserInputError, match="misses column"):
+        thermal_history(run, trajectory[["time_s", "speed_m_s"]], design)
