@@ -12,7 +12,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import pandas as pd
 
 from aga_studio.builtin.evaluation import DesignEvaluator
 from aga_studio.builtin.studies.mars_design import build_evaluator
-from aga_studio.builtin.thermal import VehicleThermal, check_trajectory_columns
+from aga_studio.builtin.thermal import VehicleThermal, check_trajectory_columns, polar_span_m
 from aga_studio.composition import preflight
 from aga_studio.runner import RunContext
 from aga_studio.spec import ValidatedRun
@@ -61,12 +60,10 @@ def thermal_history(run: ValidatedRun, trajectory: pd.DataFrame, design: Mapping
     check_trajectory_columns(list(trajectory.columns), "trajectory", altitude_m is not None)
     step = getattr(run.study.params, "polar_altitude_step_m", THERMAL_POLAR_STEP_M)
     params = run.study.params.model_copy(update={"table_altitude_step_m": step})
-    if "altitude_m" in trajectory:  # polar nodes on multiples of the step, as the studies place
-        h = trajectory["altitude_m"].to_numpy(dtype=float)  # them: the same alpha everywhere
-        span = [step * math.floor(h.min() / step), step * math.ceil(h.max() / step)]
-    else:  # one altitude: the polar at that altitude itself
-        span = [float(altitude_m), float(altitude_m)]
-    evaluator = build_evaluator(RunContext(Path.cwd(), run, {}), params, span)
+    altitudes = (trajectory["altitude_m"].to_numpy(dtype=float) if "altitude_m" in trajectory
+                 else [float(altitude_m)])
+    evaluator = build_evaluator(RunContext(Path.cwd(), run, {}), params,
+                                polar_span_m(altitudes, step))
     model = VehicleThermal.from_design(evaluator, design,
                                        leading_edge_stations=leading_edge_stations,
                                        centerline_stations=centerline_stations)

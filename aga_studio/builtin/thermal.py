@@ -41,6 +41,16 @@ PEAK_UNITS = {"heat_load_j_m2": "J/m^2", "heat_load_max_j_m2": "J/m^2"}
 _RESULT_FIELDS = ("q_conv_w_cm2", "q_rad_w_cm2", "q_total_w_cm2", "wall_temperature_k")
 
 
+def polar_span_m(altitudes_m, step_m: float) -> list[float]:
+    """The altitude span of the gas-table grid for a trajectory's polars: its altitudes widened
+    to multiples of the step (the nodes the studies use, so that every path gives the same angle
+    of attack); one altitude: that altitude itself (the polar exactly there)."""
+    h = np.asarray(altitudes_m, dtype=float)
+    if np.ptp(h) == 0.0:
+        return [float(h[0]), float(h[0])]
+    return [step_m * math.floor(h.min() / step_m), step_m * math.ceil(h.max() / step_m)]
+
+
 def required_columns(columns: Sequence[str], altitude_given: bool) -> list[str]:
     """The columns a trajectory table lacks (empty: usable)."""
     have = set(columns)

@@ -50,6 +50,7 @@ from aga_studio.builtin.thermal import (
     history_frame,
     leading_edge_profile,
     peak_rows,
+    polar_span_m,
     surface_views,
     temperature_maps,
 )
@@ -88,6 +89,20 @@ def _read_mesh(path: Path):
         raise ValueError(f"mesh_file: {path}: cannot read ({error.strerror})") from None
 
 
+def _one_vehicle(frame: pd.DataFrame, path: Path, vehicles: list[str] | None) -> pd.DataFrame:
+    """The rows of one vehicle of a trajectory table with a `vehicle` column (chosen by
+    study.vehicles when it holds several, as a mars_refinement trajectory.parquet does)."""
+    if "vehicle" not in frame.columns:
+        return frame
+    names = list(dict.fromkeys(frame["vehicle"].astype(str)))
+    if vehicles is not None and len(vehicles) == 1 and vehicles[0] in names:
+        return frame[frame["vehicle"].astype(str) == vehicles[0]]
+    if len(names) > 1 or vehicles is not None and vehicles != names:
+        raise ValueError(f"vehicles: trajectory_file {path} holds vehicles {', '.join(names)}; "
+                         "choose one with study.vehicles=[NAME]")
+    return frame
+
+
 class MarsTemperaturesParams(MarsRefinementParams):
     node_doubling_check: bool = Field(False, description="of the refinement run in-process")
     refinement_run: str | None = Field(None, description="a mars_refinement run directory; null: "
@@ -118,6 +133,7 @@ class MarsTemperaturesParams(MarsRefinementParams):
                                          self.altitude_m is not None)
             except UserInputError as error:
                 raise ValueError(str(error)) from None
+            _one_vehicle(frame, path, self.vehicles)
             if self.mesh_file is not None:
                 if self.nose_radius_m is None:
                     raise ValueError("nose_radius_m: required with mesh_file")
@@ -230,12 +246,13 @@ class MarsTemperaturesStudy(Study):
     def _run_trajectory_file(self, context: StudyContext) -> None:
         p = self.params
         path = Path(p.trajectory_file).expanduser()
-        trajectory = _read_table(path, "trajectory_file").sort_values("time_s")
+        trajectory = _one_vehicle(_read_table(path, "trajectory_file"), path,
+                                  p.vehicles).sort_values("time_s")
         h = (trajectory["altitude_m"].to_numpy(dtype=float) if "altitude_m" in trajectory
              else np.array([float(p.altitude_m)]))
         evaluator = build_evaluator(context, p.model_copy(
             update={"table_altitude_step_m": p.polar_altitude_step_m}),
-            [float(h.min()), float(h.max())])
+            polar_span_m(h, p.polar_altitude_step_m))
         if p.mesh_file is not None:
             from aga_studio.builtin.geometry import ImportedShape
 
@@ -331,6 +348,10 @@ class MarsTemperaturesStudy(Study):
     def _figures(self, context: StudyContext, results) -> None:
         p = self.params
         wanted = None if p.figure_vehicles == "all" else set(p.figure_vehicles)
+        absent = sorted((wanted or set()) - {vehicle for vehicle, _, _ in results})
+        if absent and len(results) > 1:
+            log.warning("study.figure_vehicles: no temperatures for %s (computed: %s)",
+                        ", ".join(absent), ", ".join(v for v, _, _ in results))
         for vehicle, model, history in results:
             if wanted is None or vehicle in wanted or len(results) == 1:
                 temperature_maps(vehicle, history, model.max_temperature_k, context.run_dir)
