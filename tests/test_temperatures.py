@@ -365,3 +365,37 @@ def test_the_api_function_gives_the_study_table(temperatures_run, work):
 
     with pytest.raises(UserInputError, match="misses column"):
         thermal_history(run, trajectory[["time_s", "speed_m_s"]], design)
+
+
+def test_a_trajectory_file_of_several_vehicles_needs_one_chosen(temperatures_run, workdir):
+    result = run_cli("run", "+study=mars_temperatures",
+                     f"study.trajectory_file={temperatures_run / 'trajectory.parquet'}",
+                     "hydra.run.dir=run", cwd=workdir)
+    assert result.returncode == 2
+    assert "holds vehicles soln1, soln3" in result.stderr and len(
+        result.stderr.strip().splitlines()) == 1
+
+
+def test_heating_results_are_checked_where_received():
+    """A heating plugin whose result has the wrong shape is named, not silently broadcast."""
+    from aga_studio.builtin.heating import TauberSuttonHeating, TauberSuttonParams
+    from aga_studio.builtin.thermal import BoundHeating
+    from aga_studio.errors import RunFailed
+    from aga_studio.spec import MaterialSpec
+
+    class FirstStationOnly(TauberSuttonHeating):
+        def leading_edge(self, density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m,
+                         angle_of_attack_rad, material):
+            return super().leading_edge(density_kg_m3, speed_m_s, radius_m,
+                                        np.asarray(sweep_rad)[..., :1], np.asarray(x_m)[..., :1],
+                                        angle_of_attack_rad, material)
+
+    material = MaterialSpec(name="uhtc", specific_heat_j_kg_k=CP, max_temperature_k=T_MAX,
+                            emissivity=EMISSIVITY)
+    good = BoundHeating(TauberSuttonHeating(TauberSuttonParams()), material, 0.1, 0.1)
+    bad = BoundHeating(FirstStationOnly(TauberSuttonParams()), material, 0.1, 0.1)
+    args = (np.full((3, 1), 1e-4), np.full((3, 1), 1e4), np.full((1, 4), 1.2),
+            np.full((1, 4), 2.0), np.full((3, 1), 0.05))
+    assert np.shape(good.leading_edge(*args).wall_temperature_k) == (3, 4)
+    with pytest.raises(RunFailed, match=r"FirstStationOnly.*leading_edge.*\(3, 1\).*\(3, 4\)"):
+        bad.leading_edge(*args)
