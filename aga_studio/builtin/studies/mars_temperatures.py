@@ -64,7 +64,7 @@ from aga_studio.store import atomic_path
 PEAK_ARC_FRACTION = 0.99
 log = logging.getLogger("aga_studio")
 
-REFINEMENT_COLUMNS = ("vehicle", *DESIGN_VARIABLES, "converged", "q_max_w_cm2",
+REFINEMENT_COLUMNS = ("vehicle", *DESIGN_VARIABLES, "converged", "q_limit_w_cm2", "q_max_w_cm2",
                       "time_heating_limit_active_s")
 
 
