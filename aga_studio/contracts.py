@@ -332,11 +332,13 @@ class HeatingModel(Plugin):
         """Stagnation point of a nose of radius nose_radius_m (m): convective + radiative."""
 
     @abstractmethod
-    def leading_edge(self, density_kg_m3: float, speed_m_s: float, radius_m: float,
-                     sweep_rad: np.ndarray, x_m: np.ndarray, angle_of_attack_rad: float,
-                     material: Material) -> HeatingResult:
+    def leading_edge(self, density_kg_m3: float | np.ndarray, speed_m_s: float | np.ndarray,
+                     radius_m: float, sweep_rad: np.ndarray, x_m: np.ndarray,
+                     angle_of_attack_rad: float | np.ndarray, material: Material
+                     ) -> HeatingResult:
         """Leading edge of radius radius_m as swept cylinder plus flat plate; sweep_rad and the
-        running length x_m (m) are arrays along the edge."""
+        running length x_m (m) are arrays along the edge; angle_of_attack_rad a float or an
+        array broadcasting with the others (one per trajectory node: mars_temperatures)."""
 
     @abstractmethod
     def centerline(self, density_kg_m3: float, speed_m_s: float, x_m: float | np.ndarray,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from pydantic import Field
 
 from aga_studio.contracts import HeatingModel, Material, PluginParams
@@ -40,7 +41,8 @@ class TauberSuttonHeating(HeatingModel):
             radiative=self._radiative)
 
     def leading_edge(self, density_kg_m3, speed_m_s, radius_m: float, sweep_rad, x_m,
-                     angle_of_attack_rad: float, material: Material) -> HeatingResult:
+                     angle_of_attack_rad: float | np.ndarray, material: Material
+                     ) -> HeatingResult:
         return heating.leading_edge_heating(
             density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m, emissivity=material.emissivity,
             wall_cp_j_kg_k=material.specific_heat_j_kg_k, angle_of_attack_rad=angle_of_attack_rad,
