@@ -25,6 +25,7 @@ import threadpoolctl
 from aga_studio.api import compose, design_evaluator
 from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
 from aga_studio.builtin.studies.mars_refinement import read_vehicles_csv
+from aga_studio.builtin.trajectory import MultipleShootingOptimizer, MultipleShootingParams
 from aga_studio.trajectory.aga import AgaScenario, aga_problem, glide_guess
 from aga_studio.trajectory.multiple_shooting import MultipleShooting
 from aga_studio.trajectory.shuttle import shuttle_problem, straight_line_guess
@@ -32,10 +33,14 @@ from aga_studio.trajectory.shuttle import shuttle_problem, straight_line_guess
 BETTS = {None: (34.1412, 2008.6), 70.0: (30.6255, 2198.7)}
 
 
-def shuttle(nodes: int, limit, solver: str):
-    transcription = MultipleShooting(shuttle_problem(heating_limit_btu_ft2_s=limit), nodes=nodes,
-                                     substeps=8, control_interpolation="linear")
-    solution = transcription.solve(straight_line_guess(), solver=solver, max_iterations=3000)
+def shuttle(nodes: int, limit, solver: str, initial_nodes: int = 0):
+    """The shuttle through the multiple_shooting plugin (grid continuation from initial_nodes
+    when > 0); the wall time is the solvers' own."""
+    optimizer = MultipleShootingOptimizer(MultipleShootingParams(
+        nodes=nodes, substeps=8, control_interpolation="linear", solver=solver,
+        max_iterations=3000, control_smoothing=0.0, initial_nodes=initial_nodes))
+    solution = optimizer.solve(shuttle_problem(heating_limit_btu_ft2_s=limit),
+                               straight_line_guess())
     return solution, math.degrees(solution.states[-1, 2])
 
 
@@ -65,13 +70,15 @@ def main() -> None:
     cache = args.cache or tempfile.mkdtemp(prefix="aga-bench-cache-")
     threadpoolctl.threadpool_limits(1)
 
-    print("Betts' shuttle, IPOPT, 100 nodes x 8 RK4 substeps, linear controls (target <= 3 s)")
+    print("Betts' shuttle, IPOPT, 100 nodes x 8 RK4 substeps, linear controls (target <= 3 s);"
+          " from the straight line, and with grid continuation from 25 nodes (the study's way)")
     for limit, (crossrange, final_time) in BETTS.items():
-        solution, value = shuttle(100, limit, "ipopt")
         label = "no limit" if limit is None else f"q <= {limit:g}"
-        print(f"  {label:9s} {solution.iterations:4d} iterations {solution.wall_time_s:6.2f} s  "
-              f"crossrange {value:.4f} deg (Betts {crossrange}), tf {solution.final_time_s:.1f} s "
-              f"(Betts {final_time})")
+        for start, initial in (("direct", 0), ("25 -> 100", 25)):
+            solution, value = shuttle(100, limit, "ipopt", initial)
+            print(f"  {label:9s} {start:9s} {solution.iterations:4d} iterations "
+                  f"{solution.wall_time_s:6.2f} s  crossrange {value:.4f} deg (Betts "
+                  f"{crossrange}), tf {solution.final_time_s:.1f} s (Betts {final_time})")
 
     problem, guess, build = mars_problem(cache)
     transcription = MultipleShooting(problem, nodes=100, substeps=4,

@@ -17,6 +17,7 @@ planet:                  # Betts' Earth: mu = 0.14076539e17 ft^3/s^2, R = 20 902
 trajectory:
   nodes: 100
   substeps: 8            # RK4 error below the 1e-6 segment check at 20 s segments
+  initial_nodes: 25      # grid continuation: 46 cheap iterations on 25 nodes, ~20 on 100
 
 study:
   name: shuttle_reentry

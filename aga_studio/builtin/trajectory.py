@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Literal
 
 import numpy as np
@@ -29,6 +30,9 @@ class MultipleShootingParams(PluginParams):
     control_smoothing: float = Field(
         1e-6, ge=0, le=1, description="weight of a penalty on scaled control steps, relative "
         "to the scaled objective; keeps the NLP regular where controls have no effect")
+    initial_nodes: int = Field(0, ge=0, le=5000, description="solve first on this many nodes "
+                               "and start the full grid from that solution (grid continuation; "
+                               "0: start the full grid from the guess)")
 
 
 class MultipleShootingOptimizer(TrajectoryOptimizer):
@@ -39,11 +43,19 @@ class MultipleShootingOptimizer(TrajectoryOptimizer):
     def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,
               progress: ProgressCallback | None = None) -> TrajectorySolution:
         p = self.params
-        transcription = MultipleShooting(problem, nodes=p.nodes, substeps=p.substeps,
-                                         control_interpolation=p.control_interpolation,
-                                         control_smoothing=p.control_smoothing)
-        return transcription.solve(guess, solver=p.solver, max_iterations=p.max_iterations,
-                                   tolerance=p.tolerance, progress=progress)
+        options = {"substeps": p.substeps, "control_interpolation": p.control_interpolation,
+                   "control_smoothing": p.control_smoothing}
+        solve = {"solver": p.solver, "max_iterations": p.max_iterations,
+                 "tolerance": p.tolerance, "progress": progress}
+        if 2 <= p.initial_nodes < p.nodes:
+            coarse = MultipleShooting(problem, nodes=p.initial_nodes, **options).solve(
+                guess, **solve)
+            if coarse.converged:  # else the full grid starts from the guess itself
+                guess = TrajectoryGuess(coarse.time_s, coarse.states, coarse.controls)
+                fine = MultipleShooting(problem, nodes=p.nodes, **options).solve(guess, **solve)
+                return replace(fine, iterations=fine.iterations + coarse.iterations,
+                               wall_time_s=fine.wall_time_s + coarse.wall_time_s)
+        return MultipleShooting(problem, nodes=p.nodes, **options).solve(guess, **solve)
 
 
 class TrajectoryPluginError(RuntimeError):
