@@ -33,18 +33,30 @@ def _set_parent_death_signal(signum: int) -> bool:
         return False
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by another user
+        return True
+    return True
+
+
 def _watch_parent(parent_pid: int) -> None:
     stop = threading.Event()
     while not stop.wait(WATCHDOG_INTERVAL_S):
-        if os.getppid() != parent_pid:  # re-parented: the parent is gone
+        if not _alive(parent_pid):
             os._exit(1)
 
 
 def exit_with_parent(parent_pid: int) -> None:
     """Call first thing in a worker (a pool initializer): end this process when `parent_pid`,
-    the process that started it, dies."""
+    the process that created the pool, dies. The kernel's signal follows the worker's own
+    parent, which is the pool's creator (fork, spawn) or the forkserver (which itself ends with
+    the creator); the watchdog looks at the creator's pid directly."""
     _set_parent_death_signal(signal.SIGKILL)
-    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+    if not _alive(parent_pid):  # the parent died before the signal was armed
         os._exit(1)
     threading.Thread(target=_watch_parent, args=(parent_pid,), name="parent-watchdog",
                      daemon=True).start()
