@@ -129,6 +129,8 @@ def installed_references(provenance: dict[str, Any]) -> list[dict[str, Any]]:
 def check_run(run_dir: Path) -> list[CheckRow]:
     provenance = read_provenance(run_dir)
     run = Path(run_dir).name
+    if provenance.get("pipeline"):  # a pipeline (aga_studio.pipeline): its stages' references
+        return check_pipeline(Path(run_dir), provenance)
     status = provenance.get("status")
     if status == "failed":
         return [_failed(run, "run status", f"failed: {provenance.get('reason', '?')}",
@@ -173,6 +175,24 @@ def check_run(run_dir: Path) -> list[CheckRow]:
         results.append(CheckRow(run, ref["quantity"], reference, value,
                                 deviation, tolerance, passed, note))
     return results
+
+
+def check_pipeline(run_dir: Path, provenance: dict[str, Any]) -> list[CheckRow]:
+    """Every stage's references (rows named by stage); a failed or unfinished pipeline and a
+    stage without a run are failed rows."""
+    rows = []
+    if provenance.get("status") != "complete":
+        rows.append(_failed(run_dir.name, "run status", f"{provenance.get('status')}: "
+                            f"{provenance.get('reason', 'the pipeline did not finish')}"))
+    for name, record in (provenance.get("stages") or {}).items():
+        if record.get("status") == "skipped":
+            continue
+        stage_dir = run_dir / record.get("dir", name)
+        if not (stage_dir / PROVENANCE_FILE).is_file():
+            rows.append(_failed(name, "run status", f"{stage_dir}: no {PROVENANCE_FILE}"))
+            continue
+        rows += check_run(stage_dir)
+    return rows
 
 
 def check_path(path: Path) -> list[CheckRow]:

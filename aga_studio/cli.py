@@ -23,6 +23,9 @@ commands:
                           --cfg job, hydra/launcher=joblib|submitit_local|submitit_slurm)
   plugins [--kind KIND]   list installed plugins (kind, name, distribution, version, error)
   check RUN_DIR           compare a run's tables with its study's references (exit 1 on a fail)
+                          [--against BASELINE_DIR] every table against a baseline run instead
+                          [--junit FILE] also write JUnit XML (a test case per reference/column)
+  report RUN_DIR          rebuild RUN_DIR/report.md and report.html from the stored tables
   results DIR TABLE       gather one table of every complete job of a multirun
                           [--out FILE.parquet] [--include-incomplete]
 """
@@ -66,7 +69,14 @@ def _check(argv: list[str]) -> int:
 
     parser = argparse.ArgumentParser(prog="aga-studio check")
     parser.add_argument("run_dir", type=Path)
+    parser.add_argument("--against", type=Path, metavar="BASELINE_DIR",
+                        help="compare every table with a baseline run of the same study")
+    parser.add_argument("--junit", type=Path, metavar="FILE", help="write JUnit XML")
     args = parser.parse_args(argv)
+    if args.against is not None or args.junit is not None:  # aga_studio.regression
+        from aga_studio.regression import check_command
+
+        return check_command(args.run_dir, args.against, args.junit)
     rows = check_path(args.run_dir)
     if not rows:
         print(f"{args.run_dir}: the study declares no references; nothing was checked")
@@ -103,6 +113,17 @@ def _results(argv: list[str]) -> int:
     return 0
 
 
+def _report(argv: list[str]) -> int:
+    from aga_studio.report import write_report
+
+    parser = argparse.ArgumentParser(prog="aga-studio report")
+    parser.add_argument("run_dir", type=Path)
+    args = parser.parse_args(argv)
+    md, page = write_report(args.run_dir)
+    print(f"wrote {md} and {page}")
+    return 0
+
+
 #: the program `aga-studio run` becomes: Hydra reads its command line from sys.argv only, so a
 #: run gets a process of its own whose argv is the run's (no sys.argv swapping in this one)
 RUN_PROGRAM = ("import sys; sys.argv[0] = 'aga-studio run'; "
@@ -117,7 +138,8 @@ def _run(argv: list[str]) -> int:
     return 1  # not reached
 
 
-COMMANDS = {"run": _run, "plugins": _plugins, "check": _check, "results": _results}
+COMMANDS = {"run": _run, "plugins": _plugins, "check": _check, "results": _results,
+            "report": _report}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -222,7 +222,13 @@ def hydra_task(cfg: DictConfig) -> None:
     overrides = list(hydra_cfg.overrides.task)
     try:
         run = validate_config(OmegaConf.to_container(cfg, resolve=True))
-        execute(run, run_dir, overrides)
+        if getattr(run.study.cls, "is_pipeline", False):  # stages, each run by execute
+            from aga_studio.pipeline import run_pipeline
+
+            run_pipeline(run, run_dir, overrides, execute,
+                         RunContext(run_dir, run, {}).cache_dir)
+        else:
+            execute(run, run_dir, overrides)
     except UserInputError as error:
         print(f"aga-studio: error: {error}", file=sys.stderr)
         sys.exit(2)
