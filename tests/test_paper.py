@@ -1,0 +1,263 @@
+"""The paper pipeline (+study=paper) through the real CLI: the quick profile against the shipped
+baseline (this project's CI regression check), a rerun that recomputes nothing, the report in a
+real headless Chromium, `check --against` failing precisely for each kind of difference, the
+JUnit file's structure, and a failing stage followed by a rerun that continues from it."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from aga_studio.store import file_sha256, read_provenance, table_provenance, write_json, \
+    write_table
+from browser import Browser, chromium_path
+from conftest import run_cli
+
+BASELINE = Path(__file__).resolve().parent / "baselines" / "paper_quick"
+QUICK = ["+study=paper", "study.profile=quick"]
+STAGES = ("gravity_assist", "parametric", "table2", "pareto", "refinement")
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """One quick-profile run (its own gas-table cache, cold) and its wall time."""
+    work = tmp_path_factory.mktemp("paper")
+    started = time.perf_counter()
+    result = run_cli("run", *QUICK, "hydra.run.dir=quick", f"run.cache_dir={work / 'cache'}",
+                     cwd=work, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return work, work / "quick", time.perf_counter() - started, result
+
+
+def _copy(run: Path, where: Path) -> Path:
+    target = where / run.name
+    shutil.copytree(run, target, ignore=shutil.ignore_patterns("*.png", "report.*", ".*"))
+    return target
+
+
+def _rewrite(stage_dir: Path, table: str, frame: pd.DataFrame) -> None:
+    """Replace a table as a run would have written it (its recorded sha256 updated), so that
+    check --against sees the content change and not a broken file."""
+    path = stage_dir / f"{table}.parquet"
+    write_table(path, frame, table_provenance(path))
+    provenance = read_provenance(stage_dir)
+    provenance["table_sha256"][table] = file_sha256(path)
+    write_json(stage_dir / "provenance.json", provenance)
+
+
+def test_every_stage_runs_in_its_own_directory_with_its_provenance(quick):
+    _, run, seconds, result = quick
+    provenance = read_provenance(run)
+    assert provenance["status"] == "complete" and provenance["pipeline"] is True
+    assert provenance["profile"] == "quick"
+    for stage in STAGES:
+        stage_provenance = read_provenance(run / stage)
+        assert stage_provenance["status"] == "complete"
+        assert provenance["stages"][stage]["physics_hash"] == stage_provenance["physics_hash"]
+        # one gas-table cache for every stage
+        assert stage_provenance["config"]["run"]["cache_dir"] == provenance["cache_dir"]
+    # the refinement refined the picks of this run's pareto stage
+    refined = pd.read_parquet(run / "refinement" / "refinement.parquet")
+    selected = pd.read_parquet(run / "pareto" / "selected.parquet")
+    assert set(refined.vehicle) <= set(selected.label)
+    assert "stage temperatures: skipped" in result.stdout or \
+        provenance["stages"].get("temperatures", {}).get("status") == "complete"
+    print(f"quick profile: {seconds:.1f} s")
+
+
+def test_quick_profile_agrees_with_the_shipped_baseline(quick, tmp_path):
+    """This project's regression check: a change that moves any number of the quick profile
+    beyond its tolerance (relative 1e-9, or the stage's declared one) fails here. Regenerate
+    the baseline with tests/baselines/regenerate.py when a change does so on purpose."""
+    work, run, _, _ = quick
+    junit = tmp_path / "check.xml"
+    result = run_cli("check", str(run), "--against", str(BASELINE), "--junit", str(junit),
+                     cwd=work)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-2000:]
+    assert "regressed" in result.stdout
+    _assert_junit_structure(junit, run)
+
+
+def _assert_junit_structure(path: Path, run: Path) -> None:
+    """The common JUnit XML layout (testsuites > testsuite > testcase; counts on suites and
+    root; failure/skipped with a message), one test case per reference and compared column."""
+    root = ET.parse(path).getroot()
+    assert root.tag == "testsuites"
+    total = failures = skipped = 0
+    for suite in root:
+        assert suite.tag == "testsuite" and suite.get("name")
+        cases = suite.findall("testcase")
+        assert [child.tag for child in suite if child.tag != "properties"] == \
+            ["testcase"] * len(cases)
+        assert int(suite.get("tests")) == len(cases)
+        assert int(suite.get("failures")) == len(suite.findall("testcase/failure"))
+        assert int(suite.get("skipped")) == len(suite.findall("testcase/skipped"))
+        assert suite.get("errors") == "0" and float(suite.get("time")) >= 0
+        for case in cases:
+            assert case.get("name") and case.get("classname")
+            for outcome in case:
+                assert outcome.tag in ("failure", "skipped") and outcome.get("message")
+        total += len(cases)
+        failures += int(suite.get("failures"))
+        skipped += int(suite.get("skipped"))
+    assert (int(root.get("tests")), int(root.get("failures")), int(root.get("skipped"))) == \
+        (total, failures, skipped)
+    references = sum(len(_stage_references(run / stage)) for stage in STAGES)
+    columns = sum(len(pd.read_parquet(p).columns) for stage in STAGES
+                  for p in (run / stage).glob("*.parquet"))
+    assert total == references + columns
+
+
+def _stage_references(stage_dir: Path) -> list:
+    from aga_studio.check import installed_references
+
+    return installed_references(read_provenance(stage_dir))
+
+
+def test_rerun_recomputes_nothing_and_takes_seconds(quick):
+    work, run, first, _ = quick
+    tables = sorted(run.glob("*/*.parquet"))
+    before = {p: p.stat().st_mtime_ns for p in tables}
+    started = time.perf_counter()
+    result = run_cli("run", *QUICK, "hydra.run.dir=quick", f"run.cache_dir={work / 'cache'}",
+                     cwd=work)
+    seconds = time.perf_counter() - started
+    assert result.returncode == 0, result.stderr[-2000:]
+    for stage in STAGES:
+        assert f"stage {stage}: up to date" in result.stdout
+    assert {p: p.stat().st_mtime_ns for p in tables} == before
+    # acceptance: a rerun in <= 30 s; the first run recomputed everything
+    assert seconds < 30.0, f"rerun took {seconds:.1f} s (first run {first:.1f} s)"
+
+
+def test_report_is_rebuilt_from_the_stored_tables(quick):
+    work, run, _, _ = quick
+    (run / "report.md").unlink()
+    (run / "report.html").unlink()
+    result = run_cli("report", str(run), cwd=work)
+    assert result.returncode == 0, result.stderr
+    text = (run / "report.md").read_text()
+    summary = re.search(r"Summary: (\d+) of (\d+) paper references pass", text)
+    assert summary and int(summary.group(2)) > 0
+    assert "| V_s+ | 25454 |" in text  # Table 3 GA: the paper's number beside ours
+    assert "## Provenance" in text and read_provenance(run)["physics_hash"] in text
+    page = (run / "report.html").read_text()
+    assert "http://" not in page and "https://" not in page and "<script" not in page
+
+
+@pytest.mark.skipif(chromium_path() is None, reason="no chromium on this machine: apt-get "
+                    "install chromium (.ci/run installs it, so CI always runs this test)")
+def test_report_html_in_a_real_headless_chromium(quick, tmp_path):
+    _, run, _, _ = quick
+    figures = sorted(run.glob("*/*.png"))
+    assert len(figures) >= 8
+    with Browser(chromium_path()) as browser:
+        browser.open((run / "report.html").as_uri())
+        loaded = browser.evaluate("Array.from(document.querySelectorAll('img.figure')).map("
+                                  "i => [i.alt, i.complete && i.naturalWidth > 0])")
+        summary = browser.evaluate("document.querySelector('#summary .count').textContent")
+        shot = browser.screenshot("#summary", tmp_path / "summary.png")
+        assert browser.console_errors() == []
+    assert sorted(alt for alt, _ in loaded) == sorted(p.stem for p in figures)
+    assert all(ok for _, ok in loaded), loaded
+    assert re.fullmatch(r"\d+ of \d+ paper references pass", summary.strip())
+    from matplotlib.image import imread
+
+    pixels = imread(shot)[..., :3]
+    assert pixels.shape[0] > 50 and pixels.shape[1] > 200
+    # non-blank: text and table lines, not one flat colour
+    assert pixels.std() > 0.05 and len(np.unique(pixels.reshape(-1, 3), axis=0)) > 20
+
+
+def test_check_against_itself_passes_and_a_perturbed_table_fails_precisely(quick, tmp_path):
+    work, run, _, _ = quick
+    copy = _copy(run, tmp_path)
+    same = run_cli("check", str(copy), "--against", str(run), cwd=work)
+    assert same.returncode == 0, same.stdout[-2000:]
+    pareto = pd.read_parquet(copy / "pareto" / "pareto.parquet")
+    original = float(pareto.loc[2, "v_s_plus_m_s"])
+    pareto.loc[2, "v_s_plus_m_s"] = original * (1 + 1e-7)  # beyond relative 1e-9
+    _rewrite(copy / "pareto", "pareto", pareto)
+    result = run_cli("check", str(copy), "--against", str(run), cwd=work)
+    assert result.returncode == 1
+    line = next(x for x in result.stdout.splitlines() if x.startswith("FAIL"))
+    assert line.startswith("FAIL pareto/pareto.v_s_plus_m_s: row 2: ")
+    assert f"{original * (1 + 1e-7):.17g} vs baseline {original:.17g}" in line
+
+
+def test_check_against_fails_for_a_missing_column_and_an_added_row(quick, tmp_path):
+    work, run, _, _ = quick
+    copy = _copy(run, tmp_path)
+    flyby = pd.read_parquet(copy / "gravity_assist" / "flyby.parquet")
+    _rewrite(copy / "gravity_assist", "flyby", flyby.drop(columns=["bending_deg"]))
+    table2 = pd.read_parquet(copy / "table2" / "table2.parquet")
+    _rewrite(copy / "table2", "table2", pd.concat([table2, table2.iloc[[0]]],
+                                                  ignore_index=True))
+    result = run_cli("check", str(copy), "--against", str(run), cwd=work)
+    assert result.returncode == 1
+    assert ("FAIL gravity_assist/flyby: column 'bending_deg' is missing (the baseline has it)"
+            in result.stdout)
+    assert f"FAIL table2/table2: {len(table2) + 1} rows, baseline {len(table2)}; first extra " \
+           f"row {len(table2)}: label='soln1'" in result.stdout
+
+
+def test_check_against_fails_for_an_incomplete_run(quick, tmp_path):
+    work, run, _, _ = quick
+    copy = _copy(run, tmp_path)
+    provenance = read_provenance(copy / "pareto")
+    write_json(copy / "pareto" / "provenance.json", {**provenance, "status": "running"})
+    junit = tmp_path / "check.xml"
+    result = run_cli("check", str(copy), "--against", str(run), "--junit", str(junit), cwd=work)
+    assert result.returncode == 1
+    assert (f"FAIL run {copy / 'pareto'} is incomplete (status: running, killed before it "
+            "finished)") in result.stdout
+    failures = [f.get("message") for f in ET.parse(junit).getroot().iter("failure")]
+    assert any("incomplete (status: running" in m for m in failures)
+
+
+def test_unknown_stage_is_one_line_and_exit_2(tmp_path):
+    result = run_cli("run", *QUICK, "study.stages=[gravity_assist,nope]", "hydra.run.dir=x",
+                     cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        "aga-studio: error: study: stages: unknown nope; available: gravity_assist, "
+        "parametric, table2, pareto, refinement, temperatures"]
+
+
+def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(tmp_path):
+    """The refinement stage reads a stage without selected.parquet: it fails when it starts,
+    naming the stage; the stage before it is kept; with the input fixed, the rerun skips the
+    finished stage and runs the failed one."""
+    cache = f"run.cache_dir={tmp_path / 'cache'}"
+    stages = ("study.stage_list=[{name: ga, study: mars_gravity_assist}, {name: refinement, "
+              "study: mars_refinement, inputs: {study.pareto_run: ga}, quick: "
+              "[study.node_doubling_check=false, 'study.vehicles=[soln3]', trajectory.nodes=30]}]")
+    first = run_cli("run", *QUICK, stages, "hydra.run.dir=run", cache, cwd=tmp_path)
+    assert first.returncode == 1
+    lines = first.stderr.strip().splitlines()
+    assert lines[-1].startswith("aga-studio: run failed: stage refinement (mars_refinement) "
+                                "failed: study.pareto_run: ")
+    assert "selected.parquet not found" in lines[-1]
+    assert lines[-1].endswith("the same command continues from this stage")
+    run = tmp_path / "run"
+    assert read_provenance(run)["status"] == "failed"
+    assert read_provenance(run / "ga")["status"] == "complete"
+    kept = (run / "ga" / "flyby.parquet").stat().st_mtime_ns
+
+    fixed = stages.replace("inputs: {study.pareto_run: ga}, ", "")
+    second = run_cli("run", *QUICK, fixed, "hydra.run.dir=run", cache, cwd=tmp_path)
+    assert second.returncode == 0, second.stderr[-2000:]
+    assert "stage ga: up to date" in second.stdout
+    assert "stage refinement: ran" in second.stdout
+    assert (run / "ga" / "flyby.parquet").stat().st_mtime_ns == kept
+    assert read_provenance(run)["status"] == "complete"
+    assert json.loads((run / "refinement" / "pipeline_inputs.json").read_text())["inputs"] == {}
+    assert read_provenance(run / "refinement")["status"] == "complete"
