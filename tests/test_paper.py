@@ -5,7 +5,6 @@ JUnit file's structure, and a failing stage followed by a rerun that continues f
 
 from __future__ import annotations
 
-import json
 import re
 import shutil
 import time
@@ -15,10 +14,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-
-from aga_studio.store import file_sha256, read_provenance, table_provenance, write_json, \
-    write_table
 from browser import Browser, chromium_path
+
+from aga_studio.store import file_sha256, read_provenance, table_provenance, write_json, write_table
 from conftest import run_cli
 
 BASELINE = Path(__file__).resolve().parent / "baselines" / "paper_quick"
@@ -232,32 +230,37 @@ def test_unknown_stage_is_one_line_and_exit_2(tmp_path):
         "parametric, table2, pareto, refinement, temperatures"]
 
 
-def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(tmp_path):
-    """The refinement stage reads a stage without selected.parquet: it fails when it starts,
-    naming the stage; the stage before it is kept; with the input fixed, the rerun skips the
-    finished stage and runs the failed one."""
-    cache = f"run.cache_dir={tmp_path / 'cache'}"
-    stages = ("study.stage_list=[{name: ga, study: mars_gravity_assist}, {name: refinement, "
-              "study: mars_refinement, inputs: {study.pareto_run: ga}, quick: "
-              "[study.node_doubling_check=false, 'study.vehicles=[soln3]', trajectory.nodes=30]}]")
-    first = run_cli("run", *QUICK, stages, "hydra.run.dir=run", cache, cwd=tmp_path)
+def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(quick, tmp_path):
+    """In a copy of the quick run, the refinement stage is given a vehicle the pareto stage did
+    not select: the stage fails while it runs (its own provenance says so), the run stops naming
+    it, the finished stages are kept; the original command (the input fixed) then runs only
+    that stage."""
+    work, run, _, _ = quick
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy)
+    cache = f"run.cache_dir={work / 'cache'}"
+    bad = ("study.stage_list.4.quick=['study.node_doubling_check=false','study.vehicles=[nope]',"
+           "'trajectory.nodes=30']")
+    kept = {p: p.stat().st_mtime_ns for p in copy.glob("*/*.parquet")
+            if p.parent.name != "refinement"}
+    first = run_cli("run", *QUICK, bad, f"hydra.run.dir={copy}", cache, cwd=work)
     assert first.returncode == 1
     lines = first.stderr.strip().splitlines()
-    assert lines[-1].startswith("aga-studio: run failed: stage refinement (mars_refinement) "
-                                "failed: study.pareto_run: ")
-    assert "selected.parquet not found" in lines[-1]
-    assert lines[-1].endswith("the same command continues from this stage")
-    run = tmp_path / "run"
-    assert read_provenance(run)["status"] == "failed"
-    assert read_provenance(run / "ga")["status"] == "complete"
-    kept = (run / "ga" / "flyby.parquet").stat().st_mtime_ns
+    assert lines[-1] == (
+        "aga-studio: run failed: stage refinement (mars_refinement) failed: study.vehicles: "
+        "unknown nope; available: max_velocity, intermediate, min_heating; the stages before "
+        "it are kept, and the same command continues from this stage")
+    assert read_provenance(copy)["status"] == "failed"
+    assert read_provenance(copy / "refinement")["status"] == "failed"
+    for stage in STAGES[:-1]:
+        assert f"stage {stage}: up to date" in first.stdout
+    assert {p: p.stat().st_mtime_ns for p in kept} == kept
 
-    fixed = stages.replace("inputs: {study.pareto_run: ga}, ", "")
-    second = run_cli("run", *QUICK, fixed, "hydra.run.dir=run", cache, cwd=tmp_path)
+    second = run_cli("run", *QUICK, f"hydra.run.dir={copy}", cache, cwd=work)
     assert second.returncode == 0, second.stderr[-2000:]
-    assert "stage ga: up to date" in second.stdout
+    for stage in STAGES[:-1]:
+        assert f"stage {stage}: up to date" in second.stdout
     assert "stage refinement: ran" in second.stdout
-    assert (run / "ga" / "flyby.parquet").stat().st_mtime_ns == kept
-    assert read_provenance(run)["status"] == "complete"
-    assert json.loads((run / "refinement" / "pipeline_inputs.json").read_text())["inputs"] == {}
-    assert read_provenance(run / "refinement")["status"] == "complete"
+    assert {p: p.stat().st_mtime_ns for p in kept} == kept
+    assert read_provenance(copy)["status"] == "complete"
+    assert read_provenance(copy / "refinement")["status"] == "complete"
