@@ -89,8 +89,8 @@ def compose_stages(params: PipelineParams, run_dir: Path, shared: list[str]) -> 
             if not spec.optional:
                 raise UserInputError(f"study.stage_list: stage {spec.name!r}: unknown study "
                                      f"{spec.study!r}; available: {', '.join(sorted(installed))}")
-            stages.append(Stage(spec, run_dir, [], None, f"study {spec.study!r} is not "
-                                "installed; stage skipped"))
+            stages.append(Stage(spec, run_dir, [], None,
+                                f"study {spec.study!r} is not installed"))
             continue
         overrides = [f"+study={spec.study}", *spec.overrides,
                      *(spec.quick if params.profile == "quick" else []),
@@ -99,8 +99,10 @@ def compose_stages(params: PipelineParams, run_dir: Path, shared: list[str]) -> 
                      *shared]
         try:
             config = compose_config(overrides)
-            overrides += _rename_overrides(config, spec.rename_vehicles)
-            config = compose_config(overrides)
+            renames = _rename_overrides(config, spec.rename_vehicles)
+            if renames:
+                overrides += renames
+                config = compose_config(overrides)
             # the files of input stages do not exist before those stages ran: validated when
             # the stage runs
             validated = None if spec.inputs else validate_config(config)
