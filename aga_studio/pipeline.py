@@ -224,9 +224,9 @@ def run_pipeline(run: ValidatedRun, run_dir: Path, overrides: list[str],
                                    "tables": result.get("tables", []),
                                    "table_sha256": result.get("table_sha256", {}),
                                    "seconds": round(elapsed, 3)}
-        save("running")
-        write_report(run_dir)
-        return save("complete", end_time=_now())
+        final = save("complete", end_time=_now())
+        write_report(run_dir)  # from the stored tables and the final provenance
+        return final
 
 
 __all__ = ["compose_stages", "run_pipeline"]
