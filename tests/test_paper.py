@@ -264,3 +264,21 @@ def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(quick, tmp
     assert {p: p.stat().st_mtime_ns for p in kept} == kept
     assert read_provenance(copy)["status"] == "complete"
     assert read_provenance(copy / "refinement")["status"] == "complete"
+
+
+def test_tolerances_most_specific_pattern_wins_and_nan_equals_nan():
+    from aga_studio.compare import Tolerance, compare_column, tolerance_for
+
+    declared = {"pareto.*": {"rel_tol": 1e-6}, "pareto.q_stag_w_cm2": {"abs_tol": 0.5},
+                "refinement.wall_time_s": {"ignore": True}}
+    assert tolerance_for(declared, "pareto", "v_s_plus_m_s") == Tolerance(rel_tol=1e-6)
+    assert tolerance_for(declared, "pareto", "q_stag_w_cm2") == Tolerance(abs_tol=0.5)
+    assert tolerance_for(declared, "table2", "v_s_plus_m_s") == Tolerance()  # rel 1e-9
+    assert tolerance_for(declared, "refinement", "wall_time_s").ignore
+    base = pd.Series([1000.0, np.nan, 0.0])
+    assert compare_column(pd.Series([1000.0 * (1 + 5e-10), np.nan, 0.0]), base, Tolerance()) \
+        == ""
+    problem = compare_column(pd.Series([1000.0, 1.0, 0.0]), base, Tolerance())
+    assert problem.startswith("row 1: 1 vs baseline nan") and "1 of 3 rows differ" in problem
+    labels = compare_column(pd.Series(["a", "b"]), pd.Series(["a", "c"]), Tolerance())
+    assert labels == "row 1: 'b' vs baseline 'c'; 1 of 2 rows differ"
