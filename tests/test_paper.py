@@ -221,13 +221,18 @@ def test_check_against_fails_for_an_incomplete_run(quick, tmp_path):
     assert any("incomplete (status: running" in m for m in failures)
 
 
-def test_unknown_stage_is_one_line_and_exit_2(tmp_path):
+def test_unknown_stage_or_profile_is_one_line_and_exit_2(tmp_path):
     result = run_cli("run", *QUICK, "study.stages=[gravity_assist,nope]", "hydra.run.dir=x",
                      cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
         "aga-studio: error: study: stages: unknown nope; available: gravity_assist, "
         "parametric, table2, pareto, refinement, temperatures"]
+    profile = run_cli("run", "+study=paper", "study.profile=fast", "hydra.run.dir=y",
+                      cwd=tmp_path)
+    assert profile.returncode == 2 and profile.stderr.strip().splitlines() == [
+        "aga-studio: error: study.profile: Input should be 'full' or 'quick', found 'fast'"]
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()  # nothing written
 
 
 def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(quick, tmp_path):

@@ -4,6 +4,8 @@ on `is_pipeline`); this module only declares and validates the pipeline's parame
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from aga_studio.contracts import PluginParams, Study, StudyContext
@@ -39,7 +41,8 @@ class StageSpec(PluginParams):
 
 
 class PipelineParams(PluginParams):
-    profile: str = Field("full", pattern=r"^(full|quick)$", description="full | quick (CI)")
+    profile: Literal["full", "quick"] = Field("full", description="quick: the reduced version "
+                                              "for CI")
     stages: list[str] | None = Field(None, description="run only these stages (null: all)")
     stage_list: list[StageSpec] = Field(min_length=1, description="the stages in dependency "
                                         "order")
