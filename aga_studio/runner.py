@@ -245,7 +245,13 @@ def hydra_task(cfg: DictConfig) -> None:
         container = OmegaConf.to_container(cfg, resolve=True)
         assert isinstance(container, dict)  # the primary config is a mapping
         run = validate_config({str(key): value for key, value in container.items()})
-        execute(run, run_dir, overrides)
+        if getattr(run.study.cls, "is_pipeline", False):  # stages, each run by execute
+            from aga_studio.pipeline import run_pipeline
+
+            run_pipeline(run, run_dir, overrides, execute,
+                         RunContext(run_dir, run, {}).cache_dir)
+        else:
+            execute(run, run_dir, overrides)
     except UserInputError as error:
         print(f"aga-studio: error: {error}", file=sys.stderr)
         sys.exit(2)
