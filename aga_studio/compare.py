@@ -89,7 +89,10 @@ def tolerance_for(tolerances: dict[str, dict[str, float]], table: str, column: s
     if not matches:
         return Tolerance()
     best = max(matches, key=lambda p: (len(p) - p.count("*") - p.count("?"), len(p)))
-    return Tolerance(**tolerances[best])
+    spec = tolerances[best]
+    return Tolerance(rel_tol=float(spec.get("rel_tol", DEFAULT_REL_TOL)),
+                     abs_tol=float(spec.get("abs_tol", DEFAULT_ABS_TOL)),
+                     ignore=bool(spec.get("ignore", False)))
 
 
 def _fmt(value: Any) -> str:

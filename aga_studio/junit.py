@@ -34,6 +34,7 @@ def _reference_cases(rows: list[CheckRow], baseline: list[CheckRow] | None) \
             old = before.get((row.run, row.quantity))
             outcome = "skipped" if old is not None and not old.passed else "failure"
             if outcome == "skipped":
+                assert old is not None
                 detail += f"; fails in the baseline too (baseline value {old.value or '-'})"
             else:
                 detail += "; passes in the baseline" if old is not None else \

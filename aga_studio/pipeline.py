@@ -161,7 +161,8 @@ def run_pipeline(run: ValidatedRun, run_dir: Path, overrides: list[str],
     Each stage is run by `execute` (the runner's) with the gas-table cache `cache_dir`.
     RunFailed naming the stage when one fails; UserInputError for a stage that does not compose.
     """
-    params: PipelineParams = run.study.params
+    params = run.study.params
+    assert isinstance(params, PipelineParams)  # the paper study's runner
     check_writable_dir(run_dir)
     with RunDirLock(run_dir):
         for leftover in remove_temporaries(run_dir):

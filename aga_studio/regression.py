@@ -32,9 +32,10 @@ def check_command(run_dir: Path, against: Path | None, junit: Path | None) -> in
         print(f"provenance differs: {line}")
     for row in comparison.failed:
         print(f"FAIL {row.message}")
-    for row in regressed:
-        print(f"FAIL reference {row.run}: {row.quantity}: {row.value or '-'} (paper "
-              f"{row.reference}, tolerance {row.tolerance}) passes in the baseline, fails here")
+    for reference in regressed:
+        print(f"FAIL reference {reference.run}: {reference.quantity}: {reference.value or '-'} "
+              f"(paper {reference.reference}, tolerance {reference.tolerance}) passes in the "
+              "baseline, fails here")
     compared = len(comparison.rows)
     print(f"\n{compared - len(comparison.failed)} of {compared} compared columns and tables "
           f"agree with {against}; {len(references) - len(regressed) - len(known)} of "

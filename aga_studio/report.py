@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import base64
 import html
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -128,7 +129,7 @@ figure { display: inline-block; margin: 0.5em; } figure img { max-width: 32em; }
 """
 
 
-def _html_table(header: tuple[str, ...], rows: list[tuple[str, ...]],
+def _html_table(header: tuple[str, ...], rows: Sequence[tuple[str, ...]],
                 result_column: int | None = None) -> str:
     out = ["<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>"]
     for row in rows:

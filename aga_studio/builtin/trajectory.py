@@ -43,19 +43,22 @@ class MultipleShootingOptimizer(TrajectoryOptimizer):
     def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,
               progress: ProgressCallback | None = None) -> TrajectorySolution:
         p = self.params
-        options = {"substeps": p.substeps, "control_interpolation": p.control_interpolation,
-                   "control_smoothing": p.control_smoothing}
-        solve = {"solver": p.solver, "max_iterations": p.max_iterations,
-                 "tolerance": p.tolerance, "progress": progress}
+
+        def solve_on(nodes: int, start: TrajectoryGuess) -> TrajectorySolution:
+            transcription = MultipleShooting(problem, nodes=nodes, substeps=p.substeps,
+                                             control_interpolation=p.control_interpolation,
+                                             control_smoothing=p.control_smoothing)
+            return transcription.solve(start, solver=p.solver, max_iterations=p.max_iterations,
+                                       tolerance=p.tolerance, progress=progress)
+
         if 2 <= p.initial_nodes < p.nodes:
-            coarse = MultipleShooting(problem, nodes=p.initial_nodes, **options).solve(
-                guess, **solve)
+            coarse = solve_on(p.initial_nodes, guess)
             if coarse.converged:  # else the full grid starts from the guess itself
-                guess = TrajectoryGuess(coarse.time_s, coarse.states, coarse.controls)
-                fine = MultipleShooting(problem, nodes=p.nodes, **options).solve(guess, **solve)
+                fine = solve_on(p.nodes, TrajectoryGuess(coarse.time_s, coarse.states,
+                                                         coarse.controls))
                 return replace(fine, iterations=fine.iterations + coarse.iterations,
                                wall_time_s=fine.wall_time_s + coarse.wall_time_s)
-        return MultipleShooting(problem, nodes=p.nodes, **options).solve(guess, **solve)
+        return solve_on(p.nodes, guess)
 
 
 class TrajectoryPluginError(RuntimeError):
