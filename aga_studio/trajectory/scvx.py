@@ -1,0 +1,529 @@
+"""Successive convexification (SCvx) with a penalized trust region, on the multiple-shooting grid.
+
+The transcription is MultipleShooting's, unchanged: the same scaled decision vector
+z = [x~(0) .. x~(N), u~(0) .. u~(K-1), tf~] (free final time by time dilation: tau = t / tf),
+the same RK4 segment maps, the same constraint vector g(z) (continuity defects, path constraints
+at the nodes and at every RK4 substep, boundary constraints) and objective f(z), so an SCvx
+optimum and an IPOPT optimum on one grid are the same point. What differs is how the NLP is
+solved: each iteration linearizes g and f about the current iterate z_bar (exact sparse
+Jacobians from the CasADi graph of the problem's own dynamics) and solves the convex subproblem
+
+    minimize    grad f . dz + w_vc (||v||_1 + sum s) + w_tr ||dz||^2
+    subject to  g_eq(z_bar) + J_eq dz + v = g_eq_target           (defects, equality rows)
+                g_up(z_bar) + J_up dz <= g_upper + s,  s >= 0     (path/boundary, upper side)
+                g_lo(z_bar) + J_lo dz >= g_lower - s,  s >= 0     (lower side)
+                z_lower <= z_bar + dz <= z_upper                   (bounds: convex, kept exact)
+
+v are virtual controls and s virtual buffers (Mao, Szmuk & Acikmese 2016): they keep every
+subproblem feasible however far the linearization is from the truth, and the exact (l1) penalty
+weight w_vc drives them to zero at a solution of the NLP once w_vc exceeds the constraint
+multipliers. The trust region is a penalty, not a hard radius (Malyuta et al., "Convex
+optimization for trajectory generation", IEEE CSM 2022): a hard infinity-norm box with a linear
+subproblem lands every step on the box edge when the optimal controls are interior, and the radius
+collapses. A step is judged by the ratio of the actual to the predicted reduction of the merit
+phi(z) = f(z) + w_vc (l1 norm of the nonlinear constraint violations): rejected below
+`accept_ratio` (w_tr x `trust_increase`), accepted otherwise, and w_tr x `trust_decrease` after a
+very good one (ratio above `good_ratio`). When the iterate stops moving with the virtual controls
+still alive, w_vc is too small for this problem: it is raised (x `virtual_increase`) up to
+`virtual_weight_max`, and past that the run stops as "virtual controls not driven to zero".
+
+The convex subproblem is one cvxpy problem, built once per solver object with cp.Parameters for
+everything that changes between iterations (Jacobian values in the fixed CasADi sparsity pattern,
+constraint offsets, bound offsets, gradient, both weights), DPP-compliant, so that each iteration
+only re-applies the parameter values to the cached canonicalization and calls the conic solver
+(Clarabel by default).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, fields
+
+import casadi as ca
+import cvxpy as cp
+import numpy as np
+import scipy.sparse as sp
+
+from aga_studio.trajectory.multiple_shooting import MultipleShooting
+from aga_studio.trajectory.ocp import (
+    OptimalControlProblem,
+    ProgressCallback,
+    TrajectoryGuess,
+    TrajectorySolution,
+)
+
+CONIC_SOLVERS = ("CLARABEL", "ECOS", "SCS")
+CURVATURES = ("lagrangian", "none")
+
+
+@dataclass(frozen=True)
+class ScvxSettings:
+    """The knobs of the method (all on the scaled problem; weights are dimensionless)."""
+
+    max_iterations: int = 2000
+    conic_solver: str = "CLARABEL"
+    # "lagrangian": the step penalty adds the curvature of the Lagrangian (exact CasADi
+    # Hessians of each segment's, node's and the boundary's terms with the multipliers of the
+    # last subproblem, each block projected onto the PSD cone), so the subproblem stays convex
+    # and the iteration converges like SQP; "none": the plain linearized SCvx subproblem,
+    # first-order (hundreds to thousands of iterations on entry problems)
+    curvature: str = "lagrangian"
+    virtual_weight: float = 1.0e2  # w_vc, exact penalty on virtual controls and buffers
+    virtual_weight_max: float = 1.0e6
+    virtual_increase: float = 10.0
+    trust_weight: float = 1.0  # w_tr, weight of the quadratic step penalty
+    trust_weight_min: float = 1.0e-3
+    trust_weight_max: float = 1.0e9  # above it the trust region has collapsed
+    trust_increase: float = 4.0  # on a rejected step
+    trust_decrease: float = 0.5  # on a very good step
+    accept_ratio: float = 1.0e-4
+    steering: bool = False
+    good_ratio: float = 0.75
+    # converged when the predicted merit reduction is below this (relative to 1 + |f|), the
+    # largest scaled defect and constraint excess below feasibility_tolerance and the largest
+    # virtual control / buffer below virtual_tolerance
+    optimality_tolerance: float = 1.0e-10
+    feasibility_tolerance: float = 1.0e-7
+    virtual_tolerance: float = 1.0e-7
+
+    def __post_init__(self):
+        if self.curvature not in CURVATURES:
+            raise ValueError(f"curvature must be one of {CURVATURES}, found {self.curvature!r}")
+        if self.conic_solver.upper() not in CONIC_SOLVERS:
+            raise ValueError(f"conic_solver must be one of {CONIC_SOLVERS}, "
+                             f"found {self.conic_solver!r}")
+        if self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be >= 1, found {self.max_iterations}")
+        for name in ("virtual_weight", "trust_weight", "trust_weight_max", "virtual_weight_max"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, found {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class ScvxHistory:
+    """One entry per iteration (arrays of equal length). cost: the objective f at the iterate
+    after the iteration (physical objective / objective_scale, as the NLP sees it); merit: phi
+    there; virtual_norm: the largest |virtual control| or buffer of the subproblem solution;
+    defect: the largest scaled continuity defect of the iterate; ratio: actual / predicted merit
+    reduction; accepted: whether the step was taken; trust_weight / virtual_weight: the weights
+    the subproblem was solved with; linearize_s: CasADi evaluation of g, f and their
+    Jacobians; canonicalize_s: cvxpy's parameter-to-problem-data step; solve_s: the conic
+    solver's own time; other_s: the rest of the cvxpy call (unpacking)."""
+
+    iteration: np.ndarray
+    cost: np.ndarray
+    merit: np.ndarray
+    virtual_norm: np.ndarray
+    defect: np.ndarray
+    ratio: np.ndarray
+    accepted: np.ndarray
+    trust_weight: np.ndarray
+    virtual_weight: np.ndarray
+    linearize_s: np.ndarray
+    canonicalize_s: np.ndarray
+    solve_s: np.ndarray
+    other_s: np.ndarray
+
+    def as_columns(self) -> dict[str, np.ndarray]:
+        """The history as named columns (units in the names), e.g. for a Parquet table."""
+        return {("time_" + f.name if f.name.endswith("_s") else f.name): getattr(self, f.name)
+                for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class ScvxResult:
+    solution: TrajectorySolution
+    history: ScvxHistory
+    build_s: float  # building the cvxpy problem and its first canonicalization (once per object)
+    final_trust_weight: float
+    final_virtual_weight: float
+
+
+class SuccessiveConvexification:
+    """SCvx of one problem on one multiple-shooting grid; the convex subproblem is built once and
+    re-solved for every iteration and every later solve (e.g. a warm-started sweep)."""
+
+    def __init__(self, problem: OptimalControlProblem, nodes: int = 100, substeps: int = 4,
+                 control_interpolation: str = "constant", control_smoothing: float = 0.0,
+                 settings: ScvxSettings = ScvxSettings()):
+        self.problem = problem
+        self.settings = settings
+        self.transcription = MultipleShooting(problem, nodes=nodes, substeps=substeps,
+                                              control_interpolation=control_interpolation,
+                                              control_smoothing=control_smoothing)
+        ms = self.transcription
+        z, g, f = ms._z, ms._g, ms._f  # the NLP's own graph: one transcription, one truth
+        jacobian = ca.jacobian(g, z)
+        self._linearize = ca.Function("scvx_linearization", [z],
+                                      [g, jacobian, f, ca.gradient(f, z)])
+        self._merit_parts = ca.Function("scvx_values", [z], [g, f])
+        rows, cols = jacobian.sparsity().get_triplet()
+        self._rows = np.asarray(rows, dtype=int)
+        self._cols = np.asarray(cols, dtype=int)
+        self.n_z = int(z.numel())
+        self.n_g = int(g.numel())
+        self._build_curvature_blocks()
+        start = time.perf_counter()
+        self._build_subproblem()
+        self.build_s = time.perf_counter() - start
+        self._compiled = False
+
+    # ------------------------------------------------------------------ curvature
+    def _build_curvature_blocks(self) -> None:
+        """The Lagrangian f + y.g of the transcription is a sum of small terms, each depending on
+        a few entries of z: segment k (its defects, its node's path, its substeps' path) on
+        (x_k, u_k[, u_k+1], tf), the last node's path on (x_N, u_N), and objective + boundary on
+        (x_0, x_N, tf). Each term's exact Hessian, projected onto the PSD cone, is a convex
+        quadratic; their sum is the step metric. Here: one CasADi Hessian function per kind of
+        term (mapped over its instances), the z indices of each instance's variables, and the
+        rows of g whose multipliers weight it."""
+        ms, p = self.transcription, self.problem
+        nx, nu, n = p.n_states, p.n_controls, ms.nodes
+        sx, su, st = ms._sx, ms._su, ms._st
+        nz_x = (n + 1) * nx
+        linear = ms.control_interpolation == "linear"
+        bounded = bool(p.path is not None and p.n_path and np.any(
+            np.isfinite(p.path_lower) | np.isfinite(p.path_upper)))
+        ng = p.n_path if bounded else 0
+        n_inner = (ms.substeps - 1) * ng if (bounded and ms._inner_path is not None) else 0
+        nb = len(p.boundary_names) if p.boundary is not None else 0
+        path_scale = np.asarray(p.path_scale, dtype=float)
+        node_rows0 = n * nx
+        inner_rows0 = node_rows0 + (n + 1) * ng
+        boundary_rows0 = inner_rows0 + n * n_inner
+        self._blocks = []
+
+        def x_index(k):
+            return k * nx + np.arange(nx)
+
+        def u_index(j):
+            return nz_x + j * nu + np.arange(nu)
+
+        tf_index = np.array([self.n_z - 1])
+
+        # segments
+        x = ca.SX.sym("x", nx)
+        ua = ca.SX.sym("ua", nu)
+        ub = ca.SX.sym("ub", nu) if linear else ua
+        tf = ca.SX.sym("tf")
+        lam = ca.SX.sym("lam", nx)
+        nu_path = ca.SX.sym("nu", ng)
+        mu = ca.SX.sym("mu", n_inner)
+        term = ca.dot(lam, ms.segment(x, ua, ub, tf))
+        if ng:
+            term += ca.dot(nu_path, p.path(x * sx, ua * su) / path_scale)
+        if n_inner:
+            term += ca.dot(mu, ms._inner_path(x, ua, ub, tf) / np.tile(path_scale,
+                                                                       ms.substeps - 1))
+        w = ca.vertcat(x, ua, ub, tf) if linear else ca.vertcat(x, ua, tf)
+        y = ca.vertcat(lam, nu_path, mu)
+        index = np.array([np.concatenate([x_index(k), u_index(k)]
+                                         + ([u_index(k + 1)] if linear else []) + [tf_index])
+                          for k in range(n)])
+        rows = np.array([np.concatenate([k * nx + np.arange(nx),
+                                         node_rows0 + k * ng + np.arange(ng),
+                                         inner_rows0 + k * n_inner + np.arange(n_inner)])
+                         for k in range(n)]).astype(int)
+        self._add_block(w, y, term, index, rows)
+
+        if ng:  # the last node's path
+            x = ca.SX.sym("x", nx)
+            u = ca.SX.sym("u", nu)
+            nu_path = ca.SX.sym("nu", ng)
+            last_u = n if linear else n - 1
+            self._add_block(ca.vertcat(x, u), nu_path,
+                            ca.dot(nu_path, p.path(x * sx, u * su) / path_scale),
+                            np.concatenate([x_index(n), u_index(last_u)])[None, :],
+                            (node_rows0 + n * ng + np.arange(ng))[None, :])
+
+        # objective and boundary
+        x0 = ca.SX.sym("x0", nx)
+        xf = ca.SX.sym("xf", nx)
+        tf = ca.SX.sym("tf")
+        beta = ca.SX.sym("beta", nb)
+        term = p.objective(x0 * sx, xf * sx, tf * st) / p.objective_scale
+        if nb:
+            term += ca.dot(beta, p.boundary(x0 * sx, xf * sx, tf * st)
+                           / np.asarray(p.boundary_scale, dtype=float))
+        self._add_block(ca.vertcat(x0, xf, tf), beta, term,
+                        np.concatenate([x_index(0), x_index(n), tf_index])[None, :],
+                        (boundary_rows0 + np.arange(nb))[None, :])
+        # the control smoothing is an exact convex quadratic of the controls
+        u_start = np.array([u_index(j) for j in range(ms.n_control_nodes - 1)]).ravel()
+        self._smoothing = (ms.control_smoothing / n, u_start, u_start + nu)
+
+    def _add_block(self, w, y, term, index, rows) -> None:
+        hessian = ca.Function("hessian", [w, y], [ca.hessian(term, w)[0]])
+        count = index.shape[0]
+        self._blocks.append({"hessian": hessian.map(count) if count > 1 else hessian,
+                             "index": index, "rows": rows, "size": index.shape[1],
+                             "count": count})
+
+    def _curvature_factors(self, z: np.ndarray, multipliers: np.ndarray) -> np.ndarray:
+        """F with ||F dz||^2 = dz' H+ dz / 2, H+ the blockwise PSD projection of the
+        Lagrangian Hessian at z (block factors flattened in the subproblem's order)."""
+        values = []
+        for block in self._blocks:
+            m, count = block["size"], block["count"]
+            w = z[block["index"]].T  # (m, count)
+            y = multipliers[block["rows"]].T if block["rows"].size else np.zeros((0, count))
+            h = np.asarray(block["hessian"](w, y)).reshape(m, count, m).transpose(1, 0, 2)
+            h = 0.5 * (h + h.transpose(0, 2, 1))
+            eigenvalues, vectors = np.linalg.eigh(h)
+            root = np.sqrt(0.5 * np.maximum(eigenvalues, 0.0))
+            values.append((root[:, :, None] * vectors.transpose(0, 2, 1)).ravel())
+        return np.concatenate(values)
+
+    # ------------------------------------------------------------------ the convex subproblem
+    def _build_subproblem(self) -> None:
+        ms = self.transcription
+        lo, hi = ms.g_lower, ms.g_upper
+        equal = np.isfinite(lo) & np.isfinite(hi) & (lo == hi)
+        upper = np.isfinite(hi) & ~equal
+        lower = np.isfinite(lo) & ~equal
+        self._eq_rows = np.flatnonzero(equal)
+        self._up_rows = np.flatnonzero(upper)
+        self._lo_rows = np.flatnonzero(lower)
+        nnz = self._rows.size
+        # J dz = R (J_values * (S dz)): S gathers the column of every nonzero, R sums them by row
+        gather = sp.csr_matrix((np.ones(nnz), (np.arange(nnz), self._cols)),
+                               shape=(nnz, self.n_z))
+        row_sum = sp.csr_matrix((np.ones(nnz), (self._rows, np.arange(nnz))),
+                                shape=(self.n_g, nnz))
+
+        self._dz = dz = cp.Variable(self.n_z, name="dz")
+        self._p_jac = cp.Parameter(nnz, name="jacobian_values")
+        self._p_grad = cp.Parameter(self.n_z, name="gradient")
+        self._p_trust = cp.Parameter(nonneg=True, name="trust_weight")
+        self._p_virtual = cp.Parameter(nonneg=True, name="virtual_weight")
+        products = cp.multiply(self._p_jac, gather @ dz)
+        constraints = []
+        penalty = 0
+        self._virtual = []  # the virtual controls and buffers, for their norm
+        self._c_eq = self._c_up = self._c_lo = None
+        self._p_eq = cp.Parameter(self._eq_rows.size, name="equality_offsets")
+        self._p_up = cp.Parameter(self._up_rows.size, name="upper_offsets")
+        self._p_lo = cp.Parameter(self._lo_rows.size, name="lower_offsets")
+        if self._eq_rows.size:
+            v = cp.Variable(self._eq_rows.size, name="virtual_controls")
+            self._c_eq = row_sum[self._eq_rows] @ products + self._p_eq + v == 0
+            constraints.append(self._c_eq)
+            penalty = penalty + cp.norm1(v)
+            self._virtual.append(v)
+        if self._up_rows.size:
+            s = cp.Variable(self._up_rows.size, nonneg=True, name="upper_buffers")
+            self._c_up = row_sum[self._up_rows] @ products + self._p_up <= s
+            constraints.append(self._c_up)
+            penalty = penalty + cp.sum(s)
+            self._virtual.append(s)
+        if self._lo_rows.size:
+            s = cp.Variable(self._lo_rows.size, nonneg=True, name="lower_buffers")
+            self._c_lo = row_sum[self._lo_rows] @ products + self._p_lo >= -s
+            constraints.append(self._c_lo)
+            penalty = penalty + cp.sum(s)
+            self._virtual.append(s)
+        self._z_lo_index = np.flatnonzero(np.isfinite(ms.z_lower))
+        self._z_hi_index = np.flatnonzero(np.isfinite(ms.z_upper))
+        self._p_zlo = cp.Parameter(self._z_lo_index.size, name="lower_bound_offsets")
+        self._p_zhi = cp.Parameter(self._z_hi_index.size, name="upper_bound_offsets")
+        constraints += [dz[self._z_lo_index] >= self._p_zlo, dz[self._z_hi_index] <= self._p_zhi]
+        # the quadratic part of the model: blockwise-PSD Lagrangian curvature and the smoothing
+        quadratic = 0
+        self._p_curvature = None
+        if self.settings.curvature == "lagrangian":
+            sizes = [b["size"] ** 2 * b["count"] for b in self._blocks]
+            entries, gather_cols, sum_rows, row0 = [], [], [], 0
+            for block in self._blocks:
+                m, count, index = block["size"], block["count"], block["index"]
+                b, r, c = np.meshgrid(np.arange(count), np.arange(m), np.arange(m),
+                                      indexing="ij")
+                gather_cols.append(index[b, c].ravel())
+                sum_rows.append((row0 + b * m + r).ravel())
+                row0 += m * count
+            gather_cols = np.concatenate(gather_cols)
+            sum_rows = np.concatenate(sum_rows)
+            n_entries = int(sum(sizes))
+            entries = np.arange(n_entries)
+            curvature_gather = sp.csr_matrix((np.ones(n_entries), (entries, gather_cols)),
+                                             shape=(n_entries, self.n_z))
+            curvature_sum = sp.csr_matrix((np.ones(n_entries), (sum_rows, entries)),
+                                          shape=(row0, n_entries))
+            self._p_curvature = cp.Parameter(n_entries, name="curvature_factors")
+            quadratic = cp.sum_squares(curvature_sum @ cp.multiply(self._p_curvature,
+                                                                   curvature_gather @ dz))
+        weight, first, second = self._smoothing
+        if weight > 0 and first.size:
+            quadratic = quadratic + weight * cp.sum_squares(dz[second] - dz[first])
+        self._quadratic = quadratic
+        # the final time moves every segment at once: its step costs as much as one step of
+        # every node (else the first iterations shorten tf to cut all defects cheaply)
+        self._trust_metric = np.ones(self.n_z)
+        self._trust_metric[-1] = math.sqrt(self.transcription.nodes)
+        objective = (self._p_grad @ dz + quadratic + self._p_virtual * penalty
+                     + self._p_trust * cp.sum_squares(cp.multiply(self._trust_metric, dz)))
+        self.subproblem = cp.Problem(cp.Minimize(objective), constraints)
+
+    def is_dpp(self) -> bool:
+        return bool(self.subproblem.is_dcp(dpp=True))
+
+    # ------------------------------------------------------------------ merit
+    def _violation(self, g: np.ndarray) -> np.ndarray:
+        """The nonlinear constraint violations (scaled), one entry per modelled row."""
+        ms = self.transcription
+        return np.concatenate([
+            np.abs(g[self._eq_rows] - ms.g_lower[self._eq_rows]),
+            np.maximum(g[self._up_rows] - ms.g_upper[self._up_rows], 0.0),
+            np.maximum(ms.g_lower[self._lo_rows] - g[self._lo_rows], 0.0)])
+
+    def _merit(self, z: np.ndarray, virtual_weight: float) -> tuple[float, float, np.ndarray]:
+        g, f = self._merit_parts(z)
+        g = np.asarray(g).ravel()
+        f = float(f)
+        return f + virtual_weight * float(np.sum(self._violation(g))), f, g
+
+    # ------------------------------------------------------------------ iterations
+    def initial_vector(self, guess: TrajectoryGuess | TrajectorySolution | np.ndarray
+                       ) -> np.ndarray:
+        """The scaled decision vector of a guess: a TrajectoryGuess (interpolated onto the
+        nodes), a TrajectorySolution (a warm start; taken node for node when it is on this grid)
+        or a scaled vector."""
+        ms = self.transcription
+        if isinstance(guess, np.ndarray):
+            return np.clip(np.asarray(guess, dtype=float).ravel(), ms.z_lower, ms.z_upper)
+        if isinstance(guess, TrajectorySolution):
+            same_grid = (guess.time_s.size == ms.nodes + 1
+                         and guess.control_interpolation == ms.control_interpolation)
+            if same_grid:
+                z = np.concatenate([(guess.states / ms._sx).ravel(),
+                                    (guess.controls[:ms.n_control_nodes] / ms._su).ravel(),
+                                    [guess.final_time_s / ms._st]])
+                return np.clip(z, ms.z_lower, ms.z_upper)
+            guess = TrajectoryGuess(guess.time_s, guess.states, guess.controls)
+        return ms.pack(guess)
+
+    def solve(self, guess: TrajectoryGuess | TrajectorySolution | np.ndarray,
+              trust_weight: float | None = None, virtual_weight: float | None = None,
+              progress: ProgressCallback | None = None) -> ScvxResult:
+        """Iterate from a guess until converged or stopped. trust_weight / virtual_weight
+        override the settings' initial weights (a warm start can pass the previous run's final
+        weights)."""
+        cfg = self.settings
+        ms = self.transcription
+        solver = cfg.conic_solver.upper()
+        w_tr = float(cfg.trust_weight if trust_weight is None else trust_weight)
+        w_vc = float(cfg.virtual_weight if virtual_weight is None else virtual_weight)
+        z = self.initial_vector(guess)
+        merit, cost, g = self._merit(z, w_vc)
+        records: list[tuple] = []
+        reason, converged = "iteration limit", False
+        start = time.perf_counter()
+        linearization = None
+        multipliers = np.zeros(self.n_g)
+        for iteration in range(1, cfg.max_iterations + 1):
+            t0 = time.perf_counter()
+            if linearization is None:  # a rejected step keeps the linearization
+                g_val, jac, f_val, grad = self._linearize(z)
+                g_val = np.asarray(g_val).ravel()
+                linearization = (g_val, np.asarray(jac.nonzeros()), float(f_val),
+                                 np.asarray(grad).ravel())
+                if self._p_curvature is not None:
+                    self._p_curvature.value = self._curvature_factors(z, multipliers)
+            g_val, jac_values, f_val, grad = linearization
+            self._p_jac.value = jac_values
+            self._p_grad.value = grad
+            self._p_eq.value = g_val[self._eq_rows] - ms.g_lower[self._eq_rows]
+            self._p_up.value = g_val[self._up_rows] - ms.g_upper[self._up_rows]
+            self._p_lo.value = g_val[self._lo_rows] - ms.g_lower[self._lo_rows]
+            self._p_zlo.value = ms.z_lower[self._z_lo_index] - z[self._z_lo_index]
+            self._p_zhi.value = ms.z_upper[self._z_hi_index] - z[self._z_hi_index]
+            self._p_trust.value = w_tr
+            self._p_virtual.value = w_vc
+            t1 = time.perf_counter()
+            try:
+                self.subproblem.solve(solver=solver, ignore_dpp=False)
+                status = self.subproblem.status
+            except cp.error.SolverError as error:
+                status = f"solver error: {error}"
+            t2 = time.perf_counter()
+            canonicalize = float(self.subproblem.compilation_time or 0.0)
+            stats = self.subproblem.solver_stats
+            solve_time = float(stats.solve_time or 0.0) if stats is not None else 0.0
+            if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+                reason = f"convex subproblem {status}"
+                records.append((iteration, cost, merit, math.nan, self._defect(g), math.nan,
+                                False, w_tr, w_vc, t1 - t0, canonicalize, solve_time,
+                                t2 - t1 - canonicalize - solve_time))
+                break
+            dz = np.asarray(self._dz.value).ravel()
+            virtual = max((float(np.max(np.abs(v.value), initial=0.0)) for v in self._virtual),
+                          default=0.0)
+            virtual_sum = sum(float(np.sum(np.abs(v.value))) for v in self._virtual)
+            quadratic = float(self._quadratic.value) if not isinstance(self._quadratic, int) \
+                else 0.0
+            model = f_val + float(grad @ dz) + quadratic + w_vc * virtual_sum
+            predicted = merit - model
+            candidate = np.clip(z + dz, ms.z_lower, ms.z_upper)
+            new_merit, new_cost, new_g = self._merit(candidate, w_vc)
+            actual = merit - new_merit
+            ratio = actual / predicted if predicted > 0 else (1.0 if actual >= 0 else -1.0)
+            small = predicted <= cfg.optimality_tolerance * (1.0 + abs(f_val))
+            accepted = ratio >= cfg.accept_ratio or (small and actual >= -small)
+            if accepted:
+                z, merit, cost, g = candidate, new_merit, new_cost, new_g
+                multipliers = self._multipliers()
+                # steering: multipliers at the penalty weight with virtual controls alive mean
+                # the subproblem prefers violating the dynamics to paying for them; raise w_vc
+                saturated = cfg.steering and float(np.max(np.abs(multipliers), initial=0.0)) >= 0.999 * w_vc
+                if saturated and virtual > cfg.virtual_tolerance \
+                        and w_vc < cfg.virtual_weight_max:
+                    w_vc = min(w_vc * cfg.virtual_increase, cfg.virtual_weight_max)
+                    merit, cost, g = self._merit(z, w_vc)
+                linearization = None
+                if ratio > cfg.good_ratio:
+                    w_tr = max(w_tr * cfg.trust_decrease, cfg.trust_weight_min)
+            else:
+                w_tr *= cfg.trust_increase
+            records.append((iteration, cost, merit, virtual, self._defect(g), ratio, accepted,
+                            float(self._p_trust.value), w_vc, t1 - t0, canonicalize, solve_time,
+                            t2 - t1 - canonicalize - solve_time))
+            if progress is not None:
+                progress(iteration, cost * self.problem.objective_scale, self._excess(g))
+            if small:
+                if self._excess(g) <= cfg.feasibility_tolerance and \
+                        virtual <= cfg.virtual_tolerance:
+                    reason, converged = "converged", True
+                    break
+                if virtual > cfg.virtual_tolerance:
+                    if w_vc >= cfg.virtual_weight_max:
+                        reason = (f"virtual controls not driven to zero (max {virtual:.3g} at "
+                                  f"virtual-control weight {w_vc:.3g})")
+                        break
+                    w_vc = min(w_vc * cfg.virtual_increase, cfg.virtual_weight_max)
+                    merit, cost, g = self._merit(z, w_vc)
+            if w_tr > cfg.trust_weight_max:
+                reason = f"trust region collapse (trust weight {w_tr:.3g} > " \
+                         f"{cfg.trust_weight_max:.3g})"
+                break
+        wall = time.perf_counter() - start
+        solution = ms._solution(z, "scvx", converged, reason, len(records), wall, cost)
+        history = ScvxHistory(*(np.asarray(column) for column in zip(*records, strict=True))) \
+            if records else ScvxHistory(*(np.zeros(0) for _ in fields(ScvxHistory)))
+        return ScvxResult(solution, history, self.build_s, w_tr, w_vc)
+
+    def _multipliers(self) -> np.ndarray:
+        """y of the Lagrangian f + y.g from the subproblem's duals (cvxpy: lhs - rhs)."""
+        y = np.zeros(self.n_g)
+        if self._c_eq is not None:
+            y[self._eq_rows] += np.asarray(self._c_eq.dual_value).ravel()
+        if self._c_up is not None:
+            y[self._up_rows] += np.asarray(self._c_up.dual_value).ravel()
+        if self._c_lo is not None:
+            y[self._lo_rows] -= np.asarray(self._c_lo.dual_value).ravel()
+        return y
+
+    def _defect(self, g: np.ndarray) -> float:
+        return float(np.max(np.abs(g[:self.transcription.n_defects]), initial=0.0))
+
+    def _excess(self, g: np.ndarray) -> float:
+        return float(np.max(self._violation(g), initial=0.0))
