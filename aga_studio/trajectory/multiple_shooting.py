@@ -229,7 +229,7 @@ class MultipleShooting:
 
     def _solve_ipopt(self, z0, max_iterations, tolerance, progress):
         options = {"ipopt.max_iter": int(max_iterations), "ipopt.tol": float(tolerance),
-                   "ipopt.constr_viol_tol": 1e-9, "ipopt.print_level": int(__import__("os").environ.get("IPOPT_PRINT", "0")), "print_time": False,
+                   "ipopt.constr_viol_tol": 1e-9, "ipopt.print_level": 0, "print_time": False,
                    "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive"}
         callback = _IpoptProgress(self._z.numel(), self._g.numel(), progress) \
             if progress else None
@@ -248,9 +248,9 @@ class MultipleShooting:
                               stats.get("iter_count", 0), wall, float(result["f"]))
 
     def _solve_slsqp(self, z0, max_iterations, tolerance, progress):
-        f = ca.Function("f", [self._z], [self._f])
-        grad = ca.Function("grad", [self._z], [ca.gradient(self._f, self._z)])
-        jac = ca.Function("jac", [self._z], [ca.jacobian(self._g, self._z)])
+        f = ca.Function("objective", [self._z], [self._f])
+        grad = ca.Function("objective_gradient", [self._z], [ca.gradient(self._f, self._z)])
+        jac = ca.Function("constraint_jacobian", [self._z], [ca.jacobian(self._g, self._z)])
         g = self._g_function
         lo, hi = self.g_lower, self.g_upper
         equal = np.isclose(lo, hi)
