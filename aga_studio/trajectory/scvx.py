@@ -73,13 +73,13 @@ class ScvxSettings:
     virtual_weight_max: float = 1.0e6
     virtual_increase: float = 10.0
     trust_weight: float = 1.0  # w_tr, weight of the quadratic step penalty
-    trust_weight_min: float = 1.0e-3
+    trust_weight_min: float = 1.0e-6
     trust_weight_max: float = 1.0e9  # above it the trust region has collapsed
     trust_increase: float = 4.0  # on a rejected step
     trust_decrease: float = 0.5  # on a very good step
     accept_ratio: float = 1.0e-4
-    steering: bool = False
-    good_ratio: float = 0.75
+    second_order_correction: bool = True
+    good_ratio: float = 0.3
     # converged when the predicted merit reduction is below this (relative to 1 + |f|), the
     # largest scaled defect and constraint excess below feasibility_tolerance and the largest
     # virtual control / buffer below virtual_tolerance
@@ -333,7 +333,7 @@ class SuccessiveConvexification:
         self._p_curvature = None
         if self.settings.curvature == "lagrangian":
             sizes = [b["size"] ** 2 * b["count"] for b in self._blocks]
-            entries, gather_cols, sum_rows, row0 = [], [], [], 0
+            gather_cols, sum_rows, row0 = [], [], 0
             for block in self._blocks:
                 m, count, index = block["size"], block["count"], block["index"]
                 b, r, c = np.meshgrid(np.arange(count), np.arange(m), np.arange(m),
@@ -432,9 +432,7 @@ class SuccessiveConvexification:
             g_val, jac_values, f_val, grad = linearization
             self._p_jac.value = jac_values
             self._p_grad.value = grad
-            self._p_eq.value = g_val[self._eq_rows] - ms.g_lower[self._eq_rows]
-            self._p_up.value = g_val[self._up_rows] - ms.g_upper[self._up_rows]
-            self._p_lo.value = g_val[self._lo_rows] - ms.g_lower[self._lo_rows]
+            self._set_offsets(g_val)
             self._p_zlo.value = ms.z_lower[self._z_lo_index] - z[self._z_lo_index]
             self._p_zhi.value = ms.z_upper[self._z_hi_index] - z[self._z_hi_index]
             self._p_trust.value = w_tr
@@ -465,20 +463,42 @@ class SuccessiveConvexification:
             predicted = merit - model
             candidate = np.clip(z + dz, ms.z_lower, ms.z_upper)
             new_merit, new_cost, new_g = self._merit(candidate, w_vc)
-            actual = merit - new_merit
+            actual = merit - new_merit  # a trial point where the model overflows: -inf or nan
             ratio = actual / predicted if predicted > 0 else (1.0 if actual >= 0 else -1.0)
+            if not math.isfinite(ratio):
+                ratio = -math.inf
             small = predicted <= cfg.optimality_tolerance * (1.0 + abs(f_val))
             accepted = ratio >= cfg.accept_ratio or (small and actual >= -small)
+            if not accepted and not small and cfg.second_order_correction \
+                    and np.all(np.isfinite(new_g)):
+                # Maratos effect: near a feasible point the step along the linearized
+                # constraints raises the nonlinear violation at second order and the l1 merit
+                # rejects a good step. Re-solve with the constraint values at the trial point
+                # (same Jacobians, same curvature): the corrected step returns to the
+                # constraints (Fletcher's second-order correction).
+                correction = self._correction_offsets(new_g, jac_values, dz)
+                self._set_offsets(correction)
+                try:
+                    self.subproblem.solve(solver=solver, ignore_dpp=False)
+                    corrected = self.subproblem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
+                except cp.error.SolverError:
+                    corrected = False
+                solve_time += float(self.subproblem.solver_stats.solve_time or 0.0) \
+                    if corrected else 0.0
+                if corrected:
+                    trial = np.clip(z + np.asarray(self._dz.value).ravel(), ms.z_lower,
+                                    ms.z_upper)
+                    trial_merit, trial_cost, trial_g = self._merit(trial, w_vc)
+                    trial_ratio = (merit - trial_merit) / predicted
+                    if math.isfinite(trial_ratio) and trial_ratio >= cfg.accept_ratio:
+                        accepted, ratio = True, trial_ratio
+                        candidate, new_merit, new_cost, new_g = (trial, trial_merit,
+                                                                 trial_cost, trial_g)
+                self._set_offsets(g_val)
+                t2 = time.perf_counter()
             if accepted:
                 z, merit, cost, g = candidate, new_merit, new_cost, new_g
                 multipliers = self._multipliers()
-                # steering: multipliers at the penalty weight with virtual controls alive mean
-                # the subproblem prefers violating the dynamics to paying for them; raise w_vc
-                saturated = cfg.steering and float(np.max(np.abs(multipliers), initial=0.0)) >= 0.999 * w_vc
-                if saturated and virtual > cfg.virtual_tolerance \
-                        and w_vc < cfg.virtual_weight_max:
-                    w_vc = min(w_vc * cfg.virtual_increase, cfg.virtual_weight_max)
-                    merit, cost, g = self._merit(z, w_vc)
                 linearization = None
                 if ratio > cfg.good_ratio:
                     w_tr = max(w_tr * cfg.trust_decrease, cfg.trust_weight_min)
@@ -510,6 +530,17 @@ class SuccessiveConvexification:
         history = ScvxHistory(*(np.asarray(column) for column in zip(*records, strict=True))) \
             if records else ScvxHistory(*(np.zeros(0) for _ in fields(ScvxHistory)))
         return ScvxResult(solution, history, self.build_s, w_tr, w_vc)
+
+    def _set_offsets(self, g_val: np.ndarray) -> None:
+        ms = self.transcription
+        self._p_eq.value = g_val[self._eq_rows] - ms.g_lower[self._eq_rows]
+        self._p_up.value = g_val[self._up_rows] - ms.g_upper[self._up_rows]
+        self._p_lo.value = g_val[self._lo_rows] - ms.g_lower[self._lo_rows]
+
+    def _correction_offsets(self, g_trial, jac_values, dz) -> np.ndarray:
+        """g(z + dz) - J dz: the linearization's constant part for a second-order correction."""
+        j_dz = np.bincount(self._rows, weights=jac_values * dz[self._cols], minlength=self.n_g)
+        return g_trial - j_dz
 
     def _multipliers(self) -> np.ndarray:
         """y of the Lagrangian f + y.g from the subproblem's duals (cvxpy: lhs - rhs)."""
