@@ -18,6 +18,10 @@ import math
 import numpy as np
 import pytest
 
+from aga_studio.api import compose, design_evaluator
+from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
+from aga_studio.builtin.studies.mars_refinement import read_vehicles_csv
+from aga_studio.trajectory.aga import AgaScenario, aga_problem, glide_guess
 from aga_studio.trajectory.multiple_shooting import MultipleShooting
 from aga_studio.trajectory.scvx import ScvxSettings, SuccessiveConvexification
 from aga_studio.trajectory.shuttle import BTU_FT2_S, shuttle_problem, straight_line_guess
@@ -25,6 +29,7 @@ from aga_studio.trajectory.verify import verify
 
 NODES = 40
 SUBSTEPS = 8
+MARS_NODES = 50
 
 
 @pytest.fixture(scope="module", params=[None, 70.0], ids=["no_limit", "q_le_70"])
@@ -118,3 +123,53 @@ def test_trust_region_collapse_is_reported():
 def test_bad_settings_name_the_key(key, value):
     with pytest.raises(ValueError, match=key):
         ScvxSettings(**{key: value})
+
+
+@pytest.fixture(scope="module")
+def mars_case(tmp_path_factory):
+    """Table 2's soln1 as the mars_refinement study builds it (its configuration, the shipped
+    vehicles, the equilibrium-glide guess), on 50 nodes."""
+    cache = tmp_path_factory.mktemp("cache")
+    run = compose("mars_refinement", [f"run.cache_dir={cache}", "run.progress=false",
+                                      "+study.table_altitude_step_m=5000"])
+    p = run.study.params
+    planet = run.spec.planet
+    scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
+                           planet.atmosphere_interface_altitude_m, p.v_inf_minus_m_s,
+                           p.heliocentric_speed_m_s, math.radians(p.approach_angle_deg))
+    low, high = p.min_altitude_m - 5000.0, scenario.interface_altitude_m + 5000.0
+    evaluator = design_evaluator(run, [low, high])
+    vehicle = {v.name: v for v in read_vehicles_csv(p.vehicles_csv)}["soln1"]
+    models, _ = vehicle_models(evaluator, vehicle.design, scenario,
+                               polar_altitudes(low, high, p.polar_altitude_step_m),
+                               p.min_altitude_m)
+    problem, functions = aga_problem(scenario, models, vehicle.q_max_w_cm2, p.min_altitude_m)
+    _, history = evaluator.evaluate(vehicle.design, with_history=True)
+    guess = glide_guess(scenario, models.vehicle, vehicle.design["altitude_m"], history.time_s,
+                        np.radians(history.arc_angle_deg), history.speed_m_s, history.cl)
+    options = dict(nodes=MARS_NODES, substeps=4, control_interpolation="linear",
+                   control_smoothing=1e-6)
+    reference = MultipleShooting(problem, **options).solve(guess)
+    assert reference.converged
+    result = SuccessiveConvexification(problem, **options).solve(guess)
+    return problem, functions, reference, result
+
+
+def test_mars_vehicle_reaches_ipopt_optimum(mars_case):
+    problem, functions, reference, result = mars_case
+    solution = result.solution
+    assert solution.converged, solution.message
+
+    def v_s_plus(s):  # recomputed from the end states by the patched-conic code
+        return float(functions.v_s_plus(s.states[0], s.states[-1], s.final_time_s))
+
+    # acceptance of issue 16: V_s+ within 1 m/s of IPOPT's on the same grid
+    assert abs(v_s_plus(solution) - v_s_plus(reference)) < 1.0
+    assert solution.max_defect <= 1e-6 and result.history.virtual_norm[-1] <= 1e-7
+    # the heating limit holds by the same independent check as for IPOPT: DOP853 segments,
+    # dense grid, within the verification's 0.5 % (issue 12), and as well as IPOPT's own
+    check = verify(problem, solution)
+    check_ipopt = verify(problem, reference)
+    assert check.max_path_excess <= 0.005
+    assert check.max_path_excess <= check_ipopt.max_path_excess + 1e-4
+    assert check.max_segment_error <= 1e-6
