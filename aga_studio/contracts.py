@@ -229,6 +229,12 @@ class TrajectoryOptimizer(Plugin):
         max_path_violation (scaled). A solver that fails returns converged=False with its
         reason, never raises. The runner checks every array for shape and finiteness."""
 
+    def iteration_history(self) -> Mapping[str, np.ndarray] | None:
+        """Per-iteration figures of the last solve, as equal-length 1-D columns with the unit
+        in each name (e.g. SCvx: cost, virtual-control norm, trust weight, defect, time_*_s), or
+        None for a method that keeps none. Studies write them as <plugin>_history.parquet."""
+        return None
+
 
 #: the contract class of each plugin kind; the entry-point group is "aga_studio.<kind>"
 KIND_CONTRACTS: dict[str, type[Plugin]] = {

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Literal
 
 import numpy as np
+import pandas as pd
 from pydantic import Field
 
-from aga_studio.contracts import PluginParams, TrajectoryOptimizer
+from aga_studio.builtin.figures import save_figure
+from aga_studio.contracts import PluginParams, StudyContext, TrajectoryOptimizer
 from aga_studio.trajectory.multiple_shooting import MultipleShooting
 from aga_studio.trajectory.ocp import (
     OptimalControlProblem,
@@ -15,6 +18,7 @@ from aga_studio.trajectory.ocp import (
     TrajectoryGuess,
     TrajectorySolution,
 )
+from aga_studio.trajectory.scvx import ScvxSettings, SuccessiveConvexification
 
 
 class MultipleShootingParams(PluginParams):
@@ -43,6 +47,103 @@ class MultipleShootingOptimizer(TrajectoryOptimizer):
                                          control_smoothing=p.control_smoothing)
         return transcription.solve(guess, solver=p.solver, max_iterations=p.max_iterations,
                                    tolerance=p.tolerance, progress=progress)
+
+
+class ScvxParams(PluginParams):
+    nodes: int = Field(100, ge=2, le=5000, description="shooting segments N (N+1 nodes), the "
+                       "multiple-shooting grid")
+    substeps: int = Field(4, ge=1, le=64, description="fixed RK4 steps per segment")
+    control_interpolation: Literal["constant", "linear"] = Field(
+        "linear", description="controls piecewise constant per segment or linear between nodes")
+    conic_solver: Literal["CLARABEL", "ECOS", "SCS"] = Field(
+        "CLARABEL", description="cvxpy solver of the convex subproblems (ECOS needs the ecos "
+        "package)")
+    max_iterations: int = Field(2000, ge=1, le=1000000, description="SCvx iterations")
+    virtual_weight: float = Field(100.0, gt=0, description="initial exact-penalty weight of "
+                                  "the virtual controls and buffers (scaled problem)")
+    trust_weight: float = Field(1.0, gt=0, description="initial weight of the quadratic step "
+                                "penalty (the penalized trust region)")
+    curvature: Literal["lagrangian", "none"] = Field(
+        "lagrangian", description="step metric: blockwise-PSD Lagrangian Hessian (SQP-like) or "
+        "none (plain linearized SCvx, first order)")
+    control_smoothing: float = Field(
+        1e-6, ge=0, le=1, description="as for multiple_shooting (same NLP, same optimum)")
+
+
+class ScvxOptimizer(TrajectoryOptimizer):
+    Params = ScvxParams
+    summary = ("successive convexification (penalized trust region, virtual controls, cvxpy "
+               "subproblem built once) on the multiple-shooting grid")
+
+    def __init__(self, params: ScvxParams):
+        super().__init__(params)
+        self._history: dict[str, np.ndarray] | None = None
+
+    def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,
+              progress: ProgressCallback | None = None) -> TrajectorySolution:
+        p = self.params
+        settings = ScvxSettings(max_iterations=p.max_iterations, conic_solver=p.conic_solver,
+                                virtual_weight=p.virtual_weight, trust_weight=p.trust_weight,
+                                curvature=p.curvature)
+        method = SuccessiveConvexification(problem, nodes=p.nodes, substeps=p.substeps,
+                                           control_interpolation=p.control_interpolation,
+                                           control_smoothing=p.control_smoothing,
+                                           settings=settings)
+        result = method.solve(guess, progress=progress)
+        self._history = result.history.as_columns()
+        return result.solution
+
+    def iteration_history(self) -> Mapping[str, np.ndarray] | None:
+        return self._history
+
+
+def labelled_history(optimizer: TrajectoryOptimizer, label: str, value: str
+                     ) -> pd.DataFrame | None:
+    """The optimizer's history of its last solve as a table with a label column (e.g. the
+    case or the vehicle), or None; checked like a solution (equal-length 1-D columns)."""
+    history = optimizer.iteration_history()
+    if history is None:
+        return None
+    columns = {name: np.asarray(column) for name, column in history.items()}
+    lengths = {column.shape for column in columns.values()}
+    if len(lengths) > 1 or any(len(shape) != 1 for shape in lengths):
+        raise TrajectoryPluginError(f"trajectory plugin {type(optimizer).__name__} returned an "
+                                    f"iteration history with column shapes {sorted(lengths)}")
+    return pd.DataFrame({label: value, **columns})
+
+
+def write_iteration_history(context: StudyContext, plugin_name: str,
+                            histories: list[pd.DataFrame | None], label: str) -> None:
+    """<plugin>_history.parquet and its convergence plot, when the plugin keeps a history."""
+    frames = [frame for frame in histories if frame is not None and len(frame)]
+    if not frames:
+        return
+    table = pd.concat(frames, ignore_index=True)
+    context.write_table(f"{plugin_name}_history", table)
+    _convergence_figure(table, label, context.run_dir / f"{plugin_name}_convergence.png")
+
+
+def _convergence_figure(table: pd.DataFrame, label: str, path) -> None:
+    import matplotlib.pyplot as plt
+
+    panels = [(c, t) for c, t in (("cost", "scaled objective"), ("defect", "max scaled defect"),
+                                  ("virtual_norm", "max virtual control / buffer"),
+                                  ("trust_weight", "trust-region penalty weight"))
+              if c in table.columns]
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
+    for ax, (column, title) in zip(axes[0], panels, strict=True):
+        for name, rows in table.groupby(label, sort=False):
+            values = rows[column].to_numpy(dtype=float)
+            if column != "cost":
+                values = np.maximum(np.abs(values), 1e-16)
+            ax.plot(rows["iteration"], values, label=str(name))
+        if column != "cost":
+            ax.set_yscale("log")
+        ax.set(xlabel="iteration", title=title)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path)
 
 
 class TrajectoryPluginError(RuntimeError):

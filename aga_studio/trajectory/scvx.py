@@ -36,6 +36,7 @@ only re-applies the parameter values to the cached canonicalization and calls th
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 from dataclasses import dataclass, fields
@@ -55,6 +56,10 @@ from aga_studio.trajectory.ocp import (
 
 CONIC_SOLVERS = ("CLARABEL", "ECOS", "SCS")
 CURVATURES = ("lagrangian", "none")
+#: the cvxpy problem and everything bound to it (shared by share_subproblem)
+_SUBPROBLEM_ATTRIBUTES = ("subproblem", "_dz", "_p_jac", "_p_grad", "_p_trust", "_p_virtual",
+                          "_p_eq", "_p_up", "_p_lo", "_p_zlo", "_p_zhi", "_p_curvature",
+                          "_c_eq", "_c_up", "_c_lo", "_virtual", "_quadratic", "_trust_metric")
 
 
 @dataclass(frozen=True)
@@ -146,7 +151,12 @@ class SuccessiveConvexification:
 
     def __init__(self, problem: OptimalControlProblem, nodes: int = 100, substeps: int = 4,
                  control_interpolation: str = "constant", control_smoothing: float = 0.0,
-                 settings: ScvxSettings = ScvxSettings()):
+                 settings: ScvxSettings = ScvxSettings(),
+                 share_subproblem: SuccessiveConvexification | None = None):
+        """share_subproblem: another SCvx of a problem with the same structure (e.g. the same
+        vehicle under another heating limit): its cvxpy problem, already canonicalized, is reused
+        instead of building one (only the parameter values differ). The two must not solve at
+        the same time."""
         self.problem = problem
         self.settings = settings
         self.transcription = MultipleShooting(problem, nodes=nodes, substeps=substeps,
@@ -164,10 +174,36 @@ class SuccessiveConvexification:
         self.n_z = int(z.numel())
         self.n_g = int(g.numel())
         self._build_curvature_blocks()
+        lo, hi = ms.g_lower, ms.g_upper
+        equal = np.isfinite(lo) & np.isfinite(hi) & (lo == hi)
+        self._eq_rows = np.flatnonzero(equal)
+        self._up_rows = np.flatnonzero(np.isfinite(hi) & ~equal)
+        self._lo_rows = np.flatnonzero(np.isfinite(lo) & ~equal)
+        self._z_lo_index = np.flatnonzero(np.isfinite(ms.z_lower))
+        self._z_hi_index = np.flatnonzero(np.isfinite(ms.z_upper))
+        self.structure = self._structure_digest()
         start = time.perf_counter()
-        self._build_subproblem()
+        if share_subproblem is None:
+            self._build_subproblem()
+        else:
+            if share_subproblem.structure != self.structure:
+                raise ValueError("share_subproblem: the other problem's structure differs "
+                                 "(grid, sparsity, bounded rows or settings)")
+            for name in _SUBPROBLEM_ATTRIBUTES:
+                setattr(self, name, getattr(share_subproblem, name))
         self.build_s = time.perf_counter() - start
-        self._compiled = False
+
+    def _structure_digest(self) -> str:
+        """What the cvxpy subproblem depends on: sparsity, which rows and bounds are finite,
+        the curvature blocks, the settings that shape it."""
+        parts = [self._rows, self._cols, self._eq_rows, self._up_rows, self._lo_rows,
+                 self._z_lo_index, self._z_hi_index]
+        parts += [b["index"] for b in self._blocks] + [b["rows"] for b in self._blocks]
+        digest = hashlib.sha256(repr((self.settings.curvature, self._smoothing[0],
+                                      self.n_z, self.n_g)).encode())
+        for part in parts:
+            digest.update(np.ascontiguousarray(part, dtype=np.int64).tobytes() + b"|")
+        return digest.hexdigest()
 
     # ------------------------------------------------------------------ curvature
     def _build_curvature_blocks(self) -> None:
@@ -277,14 +313,6 @@ class SuccessiveConvexification:
 
     # ------------------------------------------------------------------ the convex subproblem
     def _build_subproblem(self) -> None:
-        ms = self.transcription
-        lo, hi = ms.g_lower, ms.g_upper
-        equal = np.isfinite(lo) & np.isfinite(hi) & (lo == hi)
-        upper = np.isfinite(hi) & ~equal
-        lower = np.isfinite(lo) & ~equal
-        self._eq_rows = np.flatnonzero(equal)
-        self._up_rows = np.flatnonzero(upper)
-        self._lo_rows = np.flatnonzero(lower)
         nnz = self._rows.size
         # J dz = R (J_values * (S dz)): S gathers the column of every nonzero, R sums them by row
         gather = sp.csr_matrix((np.ones(nnz), (np.arange(nnz), self._cols)),
@@ -323,8 +351,6 @@ class SuccessiveConvexification:
             constraints.append(self._c_lo)
             penalty = penalty + cp.sum(s)
             self._virtual.append(s)
-        self._z_lo_index = np.flatnonzero(np.isfinite(ms.z_lower))
-        self._z_hi_index = np.flatnonzero(np.isfinite(ms.z_upper))
         self._p_zlo = cp.Parameter(self._z_lo_index.size, name="lower_bound_offsets")
         self._p_zhi = cp.Parameter(self._z_hi_index.size, name="upper_bound_offsets")
         constraints += [dz[self._z_lo_index] >= self._p_zlo, dz[self._z_hi_index] <= self._p_zhi]
@@ -467,7 +493,9 @@ class SuccessiveConvexification:
             ratio = actual / predicted if predicted > 0 else (1.0 if actual >= 0 else -1.0)
             if not math.isfinite(ratio):
                 ratio = -math.inf
-            small = predicted <= cfg.optimality_tolerance * (1.0 + abs(f_val))
+            # stationary: the predicted reduction is small, measured as if the step penalty
+            # had weight <= 1 (a heavy penalty makes any step, hence its prediction, small)
+            small = predicted * max(1.0, w_tr) <= cfg.optimality_tolerance * (1.0 + abs(f_val))
             accepted = ratio >= cfg.accept_ratio or (small and actual >= -small)
             if not accepted and not small and cfg.second_order_correction \
                     and np.all(np.isfinite(new_g)):
@@ -483,8 +511,9 @@ class SuccessiveConvexification:
                     corrected = self.subproblem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
                 except cp.error.SolverError:
                     corrected = False
-                solve_time += float(self.subproblem.solver_stats.solve_time or 0.0) \
-                    if corrected else 0.0
+                if corrected:
+                    solve_time += float(self.subproblem.solver_stats.solve_time or 0.0)
+                    canonicalize += float(self.subproblem.compilation_time or 0.0)
                 if corrected:
                     trial = np.clip(z + np.asarray(self._dz.value).ravel(), ms.z_lower,
                                     ms.z_upper)

@@ -173,3 +173,25 @@ def test_mars_vehicle_reaches_ipopt_optimum(mars_case):
     assert check.max_path_excess <= 0.005
     assert check.max_path_excess <= check_ipopt.max_path_excess + 1e-4
     assert check.max_segment_error <= 1e-6
+
+
+def test_cli_scvx_writes_history_and_plot(workdir):
+    """The real CLI with the scvx plugin: a run stopped by its iteration limit is still a
+    result (converged=false with the reason), and the history table and plot are written."""
+    import pandas as pd
+
+    from conftest import run_cli
+
+    done = run_cli("run", "+study=shuttle_reentry", "trajectory=scvx", "trajectory.nodes=10",
+                   "trajectory.max_iterations=3", "run.progress=false", "hydra.run.dir=run",
+                   cwd=workdir)
+    assert done.returncode == 0, done.stderr[-2000:]
+    run = workdir / "run"
+    solution = pd.read_parquet(run / "solution.parquet")
+    assert list(solution["converged"]) == [False, False]
+    assert set(solution["message"]) == {"iteration limit"}
+    assert set(solution["trajectory_plugin"]) == {"scvx"}
+    history = pd.read_parquet(run / "scvx_history.parquet")
+    assert history.groupby("case").size().to_dict() == {"no heating limit": 3, "q <= 70": 3}
+    assert {"time_solve_s", "time_linearize_s", "trust_weight", "virtual_norm"} <= set(history)
+    assert (run / "scvx_convergence.png").stat().st_size > 10000

@@ -26,7 +26,11 @@ from aga_studio.builtin.evaluation import DESIGN_VARIABLES, DesignEvaluator
 from aga_studio.builtin.figures import save_figure
 from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
 from aga_studio.builtin.studies.mars_design import DesignParams, EvaluationParams, build_evaluator
-from aga_studio.builtin.trajectory import checked_solution
+from aga_studio.builtin.trajectory import (
+    checked_solution,
+    labelled_history,
+    write_iteration_history,
+)
 from aga_studio.contracts import Study, StudyContext, TrajectoryOptimizer
 from aga_studio.errors import UserInputError
 from aga_studio.physics.flyby import (
@@ -148,12 +152,14 @@ class MarsRefinementStudy(Study):
         optimizer = context.load_model("trajectory")
         assert isinstance(optimizer, TrajectoryOptimizer)
         name = context.validated.models["trajectory"].name
-        rows, trajectories = [], []
+        rows, trajectories, histories = [], [], []
         for vehicle in vehicles:
             row, trajectory = self._refine(context, evaluator, optimizer, name, scenario,
                                            vehicle, polar_altitudes(low, high,
                                                                     p.polar_altitude_step_m))
             rows.append(row)
+            if "iterations" in row:  # the optimizer ran for this vehicle
+                histories.append(labelled_history(optimizer, "vehicle", vehicle.name))
             if trajectory is not None:
                 trajectories.append(trajectory)
         refinement = pd.DataFrame(rows)
@@ -163,6 +169,7 @@ class MarsRefinementStudy(Study):
         context.write_table("trajectory", trajectory)
         if trajectories:
             figures(refinement, trajectory, scenario, context.run_dir)
+        write_iteration_history(context, name, histories, "vehicle")
 
     def _refine(self, context: StudyContext, evaluator: DesignEvaluator,
                 optimizer: TrajectoryOptimizer, plugin_name: str, scenario: AgaScenario,

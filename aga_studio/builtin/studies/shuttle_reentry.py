@@ -17,7 +17,11 @@ from pydantic import Field
 from tqdm import tqdm
 
 from aga_studio.builtin.figures import save_figure
-from aga_studio.builtin.trajectory import checked_solution
+from aga_studio.builtin.trajectory import (
+    checked_solution,
+    labelled_history,
+    write_iteration_history,
+)
 from aga_studio.contracts import PluginParams, Study, StudyContext, TrajectoryOptimizer
 from aga_studio.trajectory.shuttle import (
     BTU_FT2_S,
@@ -78,7 +82,7 @@ class ShuttleReentryStudy(Study):
         name = context.validated.models["trajectory"].name
         outputs = shuttle_functions(data, log_density)["outputs"]
         guess = straight_line_guess(data, p.guess_final_time_s)
-        rows, trajectories = [], []
+        rows, trajectories, histories = [], [], []
         for limit in p.heating_limits_btu_ft2_s:
             case = case_name(limit)
             problem = shuttle_problem(data, limit, log_density)
@@ -91,6 +95,7 @@ class ShuttleReentryStudy(Study):
 
             solution = checked_solution(name, problem, optimizer.solve(problem, guess, progress))
             bar.close()
+            histories.append(labelled_history(optimizer, "case", case))
             check = verify(problem, solution)
             values = np.asarray(outputs.map(solution.time_s.size)(solution.states.T,
                                                                   solution.controls.T)).T
@@ -120,6 +125,7 @@ class ShuttleReentryStudy(Study):
         trajectory = pd.concat(trajectories, ignore_index=True)
         context.write_table("trajectory", trajectory)
         _figure(trajectory, context)
+        write_iteration_history(context, name, histories, "case")
 
 
 def _figure(trajectory: pd.DataFrame, context: StudyContext) -> None:
