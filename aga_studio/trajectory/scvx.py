@@ -8,7 +8,7 @@ optimum and an IPOPT optimum on one grid are the same point. What differs is how
 solved: each iteration linearizes g and f about the current iterate z_bar (exact sparse
 Jacobians from the CasADi graph of the problem's own dynamics) and solves the convex subproblem
 
-    minimize    grad f . dz + w_vc (||v||_1 + sum s) + w_tr ||dz||^2
+    minimize    grad f . dz + dz' H+ dz / 2 + w_vc (||v||_1 + sum s) + w_tr ||W dz||^2
     subject to  g_eq(z_bar) + J_eq dz + v = g_eq_target           (defects, equality rows)
                 g_up(z_bar) + J_up dz <= g_upper + s,  s >= 0     (path/boundary, upper side)
                 g_lo(z_bar) + J_lo dz >= g_lower - s,  s >= 0     (lower side)
@@ -26,6 +26,23 @@ phi(z) = f(z) + w_vc (l1 norm of the nonlinear constraint violations): rejected 
 very good one (ratio above `good_ratio`). When the iterate stops moving with the virtual controls
 still alive, w_vc is too small for this problem: it is raised (x `virtual_increase`) up to
 `virtual_weight_max`, and past that the run stops as "virtual controls not driven to zero".
+
+Three additions to the textbook method, each because the plain one stalled on the shuttle:
+- H+ (curvature="lagrangian"): the Lagrangian's exact Hessian, term by term (each segment on
+  (x_k, u_k, u_k+1, tf), the last node, objective + boundary), each block projected onto the PSD
+  cone, with the multipliers of the previous subproblem. Without it (curvature="none", a linear
+  model plus the step penalty) the method is first order: on the shuttle (40 nodes, warm start
+  from the 20-node optimum) 300 iterations left theta_f 7e-5 deg and tf 0.3 s from the optimum,
+  not yet stationary; with it, 111 iterations to convergence. The blockwise projection drops
+  negative curvature that other blocks would cancel, so convergence stays linear (rate ~0.7
+  near the optimum), not quadratic as SQP's.
+- a second-order correction after a rejected step (Maratos effect: at a feasible point the step
+  along the linearized constraints raises the nonlinear violation at second order and the l1
+  merit rejects every good step; the correction re-solves with the constraint values at the trial
+  point).
+- W: the step of the final time weighs sqrt(N) times a node's, since tf moves every segment (with
+  W = I the first iterations from the straight-line guess shortened tf from 2000 s to ~950 s,
+  cutting all defects at once, far from the optimum's 2009 s).
 
 The convex subproblem is one cvxpy problem, built once per solver object with cp.Parameters for
 everything that changes between iterations (Jacobian values in the fixed CasADi sparsity pattern,
