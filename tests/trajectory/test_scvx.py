@@ -91,9 +91,12 @@ def test_subproblem_is_dpp_and_built_once(shuttle_case):
     *_, coarse, scvx, result = shuttle_case
     assert scvx.is_dpp()
     problem_before = scvx.subproblem
-    again = scvx.solve(coarse, virtual_weight=result.final_virtual_weight)
+    # a warm start from the solution itself (a TrajectorySolution on the same grid, taken node
+    # for node): stationary at once, the same point
+    again = scvx.solve(result.solution, virtual_weight=result.final_virtual_weight)
     assert scvx.subproblem is problem_before  # re-solved, never rebuilt
-    assert again.solution.converged
+    assert again.solution.converged and again.solution.iterations <= 5
+    assert abs(again.solution.objective - result.solution.objective) < 1e-9
 
 
 def test_iteration_limit_is_a_result_not_a_crash():
@@ -195,3 +198,23 @@ def test_cli_scvx_writes_history_and_plot(workdir):
     assert history.groupby("case").size().to_dict() == {"no heating limit": 3, "q <= 70": 3}
     assert {"time_solve_s", "time_linearize_s", "trust_weight", "virtual_norm"} <= set(history)
     assert (run / "scvx_convergence.png").stat().st_size > 10000
+
+
+def test_other_conic_solver_is_configurable():
+    """SCS (installed with cvxpy) solves the same subproblems; a solver that is not installed
+    is a result with its reason, not a crash."""
+    import cvxpy as cp
+
+    problem = shuttle_problem()
+    for solver in ("SCS", "ECOS"):
+        scvx = SuccessiveConvexification(problem, nodes=10, substeps=4,
+                                         control_interpolation="linear",
+                                         settings=ScvxSettings(max_iterations=2,
+                                                               conic_solver=solver))
+        result = scvx.solve(straight_line_guess())
+        assert not result.solution.converged
+        if solver in cp.installed_solvers():
+            assert result.solution.message == "iteration limit"
+            assert result.history.solve_s.size == 2 and np.all(result.history.solve_s > 0)
+        else:
+            assert result.solution.message.startswith("convex subproblem solver error")
