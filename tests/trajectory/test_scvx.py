@@ -121,6 +121,20 @@ def test_trust_region_collapse_is_reported():
     assert result.solution.message.startswith("trust region collapse")
 
 
+def test_live_virtual_controls_are_reported():
+    """A virtual-control weight capped far below the multipliers (|lambda| up to ~40 on the
+    shuttle) leaves the dynamics violated at a stationary point: reported as such."""
+    problem = shuttle_problem(heating_limit_btu_ft2_s=70.0)
+    settings = ScvxSettings(virtual_weight=1e-2, virtual_weight_max=1e-2,
+                            optimality_tolerance=1e-6, max_iterations=300)
+    scvx = SuccessiveConvexification(problem, nodes=10, substeps=4,
+                                     control_interpolation="linear", settings=settings)
+    result = scvx.solve(straight_line_guess())
+    assert not result.solution.converged
+    assert result.solution.message.startswith("virtual controls not driven to zero")
+    assert result.history.virtual_norm[-1] > 1e-3
+
+
 @pytest.mark.parametrize("key, value", [("conic_solver", "gurobi"), ("curvature", "bfgs"),
                                         ("max_iterations", 0), ("trust_weight", -1.0)])
 def test_bad_settings_name_the_key(key, value):
