@@ -41,7 +41,7 @@ def split(result) -> str:
     return (f"per iteration: linearization {1e3 * np.mean(h.linearize_s):.1f} ms, "
             f"canonicalization {1e3 * np.median(h.canonicalize_s):.1f} ms (first "
             f"{1e3 * h.canonicalize_s[0]:.0f} ms), conic solve {1e3 * np.mean(h.solve_s):.1f} ms,"
-            f" rest {1e3 * np.mean(h.other_s):.1f} ms")
+            f" (cvxpy calls {1e3 * np.mean(h.subproblem_s):.1f} ms)")
 
 
 def crossrange_deg(solution) -> float:

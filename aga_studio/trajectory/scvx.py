@@ -129,9 +129,13 @@ class ScvxHistory:
     there; virtual_norm: the largest |virtual control| or buffer of the subproblem solution;
     defect: the largest scaled continuity defect of the iterate; ratio: actual / predicted merit
     reduction; accepted: whether the step was taken; trust_weight / virtual_weight: the weights
-    the subproblem was solved with; linearize_s: CasADi evaluation of g, f and their
-    Jacobians; canonicalize_s: cvxpy's parameter-to-problem-data step; solve_s: the conic
-    solver's own time; other_s: the rest of the cvxpy call (unpacking)."""
+    the subproblem was solved with; linearize_s: CasADi evaluation of g, f, their Jacobians
+    and the curvature blocks (0 after a rejected step: the linearization is kept);
+    canonicalize_s: cvxpy's parameter-to-problem-data step (the first iteration of a new
+    subproblem includes its one-time compilation); solve_s: the conic solver's own reported
+    time; subproblem_s: the wall time of the cvxpy calls (canonicalization, solve, unpacking;
+    the two solver clocks do not add up to it exactly). With a second-order correction the
+    iteration's figures add both subproblems."""
 
     iteration: np.ndarray
     cost: np.ndarray
@@ -145,7 +149,7 @@ class ScvxHistory:
     linearize_s: np.ndarray
     canonicalize_s: np.ndarray
     solve_s: np.ndarray
-    other_s: np.ndarray
+    subproblem_s: np.ndarray
 
     def as_columns(self) -> dict[str, np.ndarray]:
         """The history as named columns (units in the names), e.g. for a Parquet table."""
@@ -494,7 +498,7 @@ class SuccessiveConvexification:
                 reason = f"convex subproblem {status}"
                 records.append((iteration, cost, merit, math.nan, self._defect(g), math.nan,
                                 False, w_tr, w_vc, t1 - t0, canonicalize, solve_time,
-                                t2 - t1 - canonicalize - solve_time))
+                                t2 - t1))
                 break
             dz = np.asarray(self._dz.value).ravel()
             virtual = max((float(np.max(np.abs(v.value), initial=0.0)) for v in self._virtual),
@@ -523,11 +527,13 @@ class SuccessiveConvexification:
                 # constraints (Fletcher's second-order correction).
                 correction = self._correction_offsets(new_g, jac_values, dz)
                 self._set_offsets(correction)
+                t_correction = time.perf_counter()
                 try:
                     self.subproblem.solve(solver=solver, ignore_dpp=False)
                     corrected = self.subproblem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
                 except cp.error.SolverError:
                     corrected = False
+                t2 += time.perf_counter() - t_correction  # t2 - t1: the cvxpy calls' wall time
                 if corrected:
                     solve_time += float(self.subproblem.solver_stats.solve_time or 0.0)
                     canonicalize += float(self.subproblem.compilation_time or 0.0)
@@ -541,7 +547,6 @@ class SuccessiveConvexification:
                         candidate, new_merit, new_cost, new_g = (trial, trial_merit,
                                                                  trial_cost, trial_g)
                 self._set_offsets(g_val)
-                t2 = time.perf_counter()
             if accepted:
                 z, merit, cost, g = candidate, new_merit, new_cost, new_g
                 multipliers = self._multipliers()
@@ -552,7 +557,7 @@ class SuccessiveConvexification:
                 w_tr *= cfg.trust_increase
             records.append((iteration, cost, merit, virtual, self._defect(g), ratio, accepted,
                             float(self._p_trust.value), w_vc, t1 - t0, canonicalize, solve_time,
-                            t2 - t1 - canonicalize - solve_time))
+                            t2 - t1))
             if progress is not None:
                 progress(iteration, cost * self.problem.objective_scale, self._excess(g))
             if small:
