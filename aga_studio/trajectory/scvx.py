@@ -161,7 +161,8 @@ class ScvxHistory:
 class ScvxResult:
     solution: TrajectorySolution
     history: ScvxHistory
-    build_s: float  # building the cvxpy problem and its first canonicalization (once per object)
+    build_s: float  # constructing the cvxpy problem (once per object; its one-time compilation
+    # is in the first iteration's canonicalize_s)
     final_trust_weight: float
     final_virtual_weight: float
 
@@ -516,8 +517,10 @@ class SuccessiveConvexification:
                 ratio = -math.inf
             # stationary: the predicted reduction is small, measured as if the step penalty
             # had weight <= 1 (a heavy penalty makes any step, hence its prediction, small)
-            small = predicted * max(1.0, w_tr) <= cfg.optimality_tolerance * (1.0 + abs(f_val))
-            accepted = ratio >= cfg.accept_ratio or (small and actual >= -small)
+            threshold = cfg.optimality_tolerance * (1.0 + abs(f_val))
+            small = predicted * max(1.0, w_tr) <= threshold
+            # a stationary step is taken unless it makes the merit measurably worse
+            accepted = ratio >= cfg.accept_ratio or (small and actual >= -threshold)
             if not accepted and not small and cfg.second_order_correction \
                     and np.all(np.isfinite(new_g)):
                 # Maratos effect: near a feasible point the step along the linearized
