@@ -8,9 +8,10 @@ killed run never leaves half a file.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
@@ -23,8 +24,6 @@ import pyarrow.parquet as pq
 from aga_studio.errors import UserInputError
 
 PROVENANCE_KEY = b"aga_studio.provenance"
-_UMASK = os.umask(0)
-os.umask(_UMASK)
 PROVENANCE_FILE = "provenance.json"
 
 # Column-name suffixes and the SI unit they state; the longest matching suffix wins.
@@ -56,18 +55,28 @@ def unit_of(column: str) -> str:
     return UNIT_SUFFIXES[max(matches, key=len)] if matches else "1"
 
 
+def temporary_name(path: Path) -> Path:
+    """A unique temporary name beside `path`: .NAME.PID.RANDOM.tmp (a killed writer's leftover is
+    removed by the next run in that directory, see aga_studio.rundir)."""
+    return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    temporary = temporary_name(path)
+    # created 0666 less the process umask, like any file the user writes; results are for sharing
+    handle = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
-        os.chmod(temporary, 0o666 & ~_UMASK)  # mkstemp creates 0600; results are for sharing
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
             stream.flush()
             os.fsync(stream.fileno())
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
+        if isinstance(error, OSError) and error.filename is None:  # say which file it was
+            raise OSError(error.errno, error.strerror, str(path)) from error
         raise
 
 
@@ -76,13 +85,32 @@ def atomic_path(path: Path) -> Iterator[Path]:
     """A temporary path beside `path` for a writer that takes a file name; renamed on success."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    temporary = temporary_name(path)
     try:
         yield temporary
-        os.chmod(temporary, 0o666 & ~_UMASK)
         os.replace(temporary, path)
+    except OSError as error:
+        if error.filename is None or Path(error.filename) == temporary:  # name the result file
+            raise OSError(error.errno, error.strerror, str(path)) from error
+        raise
     finally:
         temporary.unlink(missing_ok=True)
+
+
+def read_user_text(path: Path, what: str = "file") -> str:
+    """A text file the user named, as UTF-8; UserInputError naming the file (and the line of
+    the first byte that is not UTF-8) when it is missing, unreadable or not text."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise UserInputError(f"{path}: {what} not found") from None
+    except UnicodeDecodeError as error:
+        line = error.object[:error.start].count(b"\n") + 1
+        raise UserInputError(f"{path}:{line}: {what} is not UTF-8 text (byte "
+                             f"0x{error.object[error.start]:02x}); save it as UTF-8") from None
+    except OSError as error:
+        raise UserInputError(f"{path}: cannot read {what} ({error.strerror})") from None
 
 
 def write_json(path: Path, data: Mapping[str, Any]) -> None:
@@ -110,6 +138,14 @@ def write_table(path: Path, table: pd.DataFrame, provenance: Mapping[str, Any],
     pq.write_table(arrow, sink)
     atomic_write_bytes(path, sink.getvalue().to_pybytes())
     return path
+
+
+def file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def read_table(path: Path) -> pd.DataFrame:
@@ -149,18 +185,39 @@ def job_dirs(sweep_dir: Path) -> list[Path]:
     return sorted(found, key=job_number)
 
 
-def gather(sweep_dir: Path, table: str) -> pd.DataFrame:
-    """One table of every job of a multirun, with `job` and `overrides` columns in front."""
-    frames = []
+def gather(sweep_dir: Path, table: str, include_incomplete: bool = False) -> pd.DataFrame:
+    """One table of every complete job of a multirun, with `job`, `status` and `overrides`
+    columns in front.
+
+    Jobs whose provenance is not `complete` (failed, still running, killed) are left out unless
+    include_incomplete; ``frame.attrs["jobs"]`` lists the jobs the table holds and
+    ``frame.attrs["left_out"]`` the others with their status (and reason)."""
+    frames, jobs, left_out = [], [], {}
     for run_dir in job_dirs(sweep_dir):
+        try:
+            provenance = read_provenance(run_dir)
+        except UserInputError as error:  # a job killed mid-write of an old, non-atomic version
+            left_out[run_dir.name] = f"unreadable provenance ({error})"
+            continue
+        status = str(provenance.get("status"))
         path = run_dir / f"{table}.parquet"
+        if status != "complete" and not include_incomplete:
+            reason = provenance.get("reason")
+            left_out[run_dir.name] = f"{status}: {reason}" if reason else status
+            continue
         if not path.is_file():
+            left_out[run_dir.name] = f"{status}, no {path.name}"
             continue
         frame = read_table(path)
-        overrides = read_provenance(run_dir).get("overrides", [])
-        frame.insert(0, "overrides", " ".join(overrides))
+        frame.insert(0, "overrides", " ".join(provenance.get("overrides", [])))
+        frame.insert(0, "status", status)
         frame.insert(0, "job", run_dir.name)
         frames.append(frame)
+        jobs.append(run_dir.name)
     if not frames:
-        raise UserInputError(f"{sweep_dir}: no job directory holds {table}.parquet")
-    return pd.concat(frames, ignore_index=True)
+        detail = "; ".join(f"job {job} {why}" for job, why in left_out.items())
+        raise UserInputError(f"{sweep_dir}: no complete job holds {table}.parquet"
+                             + (f" ({detail})" if detail else ""))
+    gathered = pd.concat(frames, ignore_index=True)
+    gathered.attrs.update(jobs=jobs, left_out=left_out)
+    return gathered
