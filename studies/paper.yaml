@@ -29,7 +29,7 @@ study:
     - name: table2
       title: "Table 2"
       study: mars_table2
-      quick: [study.population=6, study.generations=6, study.table_altitude_step_m=1000.0,
+      quick: [study.iterations=6, optimizer.particles=12, study.table_altitude_step_m=1000.0,
               "study.alpha_deg=[0.0,3.0,6.0,10.0,16.0,30.0]"]
     - name: pareto
       title: "Fig. 7, Fig. 8, Table 2"
