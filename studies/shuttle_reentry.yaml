@@ -3,6 +3,7 @@
 # Control and Estimation Using Nonlinear Programming, 2nd ed., section 6.1): the validation of the
 # trajectory optimizers on a published optimum, and the proof that the framework is not Mars-only.
 #   aga-studio run +study=shuttle_reentry                       both cases, IPOPT
+#   aga-studio run +study=shuttle_reentry trajectory.initial_nodes=25   grid continuation (faster)
 #   aga-studio run +study=shuttle_reentry trajectory.solver=slsqp
 #   aga-studio run +study=shuttle_reentry 'study.heating_limits_btu_ft2_s=[60]'
 defaults:
@@ -17,7 +18,6 @@ planet:                  # Betts' Earth: mu = 0.14076539e17 ft^3/s^2, R = 20 902
 trajectory:
   nodes: 100
   substeps: 8            # RK4 error below the 1e-6 segment check at 20 s segments
-  initial_nodes: 25      # grid continuation: 46 cheap iterations on 25 nodes, ~20 on 100
 
 study:
   name: shuttle_reentry

@@ -21,7 +21,9 @@ from conftest import run_cli
 
 BASELINE = Path(__file__).resolve().parent / "baselines" / "paper_quick"
 QUICK = ["+study=paper", "study.profile=quick"]
-STAGES = ("gravity_assist", "parametric", "table2", "pareto", "refinement")
+STAGES = ("gravity_assist", "parametric", "table2", "pareto", "refinement", "temperatures")
+#: the stages before the refinement, which the failed-stage test leaves untouched
+BEFORE_REFINEMENT = STAGES[:STAGES.index("refinement")]
 
 
 @pytest.fixture(scope="module")
@@ -247,7 +249,7 @@ def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(quick, tmp
     bad = ("study.stage_list.4.quick=['study.node_doubling_check=false','study.vehicles=[nope]',"
            "'trajectory.nodes=30']")
     kept = {p: p.stat().st_mtime_ns for p in copy.glob("*/*.parquet")
-            if p.parent.name != "refinement"}
+            if p.parent.name in BEFORE_REFINEMENT}
     first = run_cli("run", *QUICK, bad, f"hydra.run.dir={copy}", cache, cwd=work)
     assert first.returncode == 1
     lines = first.stderr.strip().splitlines()
@@ -257,15 +259,16 @@ def test_a_failed_stage_stops_the_run_and_the_rerun_continues_from_it(quick, tmp
         "it are kept, and the same command continues from this stage")
     assert read_provenance(copy)["status"] == "failed"
     assert read_provenance(copy / "refinement")["status"] == "failed"
-    for stage in STAGES[:-1]:
+    for stage in BEFORE_REFINEMENT:
         assert f"stage {stage}: up to date" in first.stdout
     assert {p: p.stat().st_mtime_ns for p in kept} == kept
 
     second = run_cli("run", *QUICK, f"hydra.run.dir={copy}", cache, cwd=work)
     assert second.returncode == 0, second.stderr[-2000:]
-    for stage in STAGES[:-1]:
+    for stage in BEFORE_REFINEMENT:
         assert f"stage {stage}: up to date" in second.stdout
     assert "stage refinement: ran" in second.stdout
+    assert "stage temperatures: ran" in second.stdout  # its input changed
     assert {p: p.stat().st_mtime_ns for p in kept} == kept
     assert read_provenance(copy)["status"] == "complete"
     assert read_provenance(copy / "refinement")["status"] == "complete"

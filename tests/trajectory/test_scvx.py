@@ -154,7 +154,7 @@ def mars_case(tmp_path_factory):
     scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
                            planet.atmosphere_interface_altitude_m, p.v_inf_minus_m_s,
                            p.heliocentric_speed_m_s, math.radians(p.approach_angle_deg))
-    low, high = p.min_altitude_m - 5000.0, scenario.interface_altitude_m + 5000.0
+    low, high = p.min_altitude_m - 5000.0, scenario.interface_altitude_m  # as the study
     evaluator = design_evaluator(run, [low, high])
     vehicle = {v.name: v for v in read_vehicles_csv(p.vehicles_csv)}["soln1"]
     models, _ = vehicle_models(evaluator, vehicle.design, scenario,
