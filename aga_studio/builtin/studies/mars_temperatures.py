@@ -349,9 +349,12 @@ class MarsTemperaturesStudy(Study):
         context.write_table("temperature_peaks", pd.DataFrame(peaks), PEAK_UNITS)
         context.write_table("temperature_leading_edge_profile",
                             pd.concat(profiles, ignore_index=True))
-        if checks is not None:
-            context.write_table("temperature_checks", checks,
-                                {"stagnation_q_rel_error_at_active_node": "1"})
+        # a trajectory of one's own has no refinement to check against: the table is empty
+        context.write_table("temperature_checks",
+                            checks if checks is not None else pd.DataFrame(
+                                {"vehicle": pd.Series(dtype=str)}),
+                            {"stagnation_q_rel_error_at_active_node": "1"}
+                            if checks is not None else None)
 
     def _figures(self, context: StudyContext, results) -> None:
         p = self.params
