@@ -51,16 +51,16 @@ def _plugins(argv: list[str]) -> int:
     parser.add_argument("--kind", choices=[*KINDS, "configs"],
                         help="one plugin kind, or 'configs' for contributed config packages")
     args = parser.parse_args(argv)
-    rows = [("kind", "name", "distribution", "version", "status")]
+    rows = [("kind", "name", "distribution", "version", "summary", "status")]
     infos = [] if args.kind == "configs" else list_plugins(args.kind)
     if args.kind in (None, "configs"):
         infos += config_contributions()
     for info in infos:
-        rows.append((info.kind, info.name, info.distribution, info.version,
+        rows.append((info.kind, info.name, info.distribution, info.version, info.summary,
                      f"error: {info.error}" if info.error else "ok"))
-    widths = [max(len(row[i]) for row in rows) for i in range(4)]
+    widths = [max(len(row[i]) for row in rows) for i in range(5)]
     for row in rows:
-        print("  ".join(cell.ljust(w) for cell, w in zip(row[:4], widths, strict=True)), row[4])
+        print("  ".join(cell.ljust(w) for cell, w in zip(row[:5], widths, strict=True)), row[5])
     return 0
 
 

@@ -34,6 +34,7 @@ class PluginInfo:
     version: str
     target: str  # "module:attribute" as registered
     error: str = ""  # one line; "" when the plugin loads and honours its contract
+    summary: str = ""  # the plugin class's one-line description (Plugin.summary)
 
 
 def _distribution(entry_point: metadata.EntryPoint) -> tuple[str, str]:
@@ -96,7 +97,8 @@ def list_plugins(kind: str | None = None) -> list[PluginInfo]:
             dist, version = _distribution(ep)
             loaded = _load(k, ep.name)
             rows.append(PluginInfo(k, ep.name, dist, version, ep.value,
-                                   loaded if isinstance(loaded, str) else ""))
+                                   loaded if isinstance(loaded, str) else "",
+                                   "" if isinstance(loaded, str) else loaded.summary))
     return rows
 
 

@@ -119,6 +119,7 @@ def test_help_lists_commands_groups_and_studies(workdir):
 def test_plugins_lists_builtins_through_entry_points(workdir):
     result = run_cli("plugins", cwd=workdir)
     assert result.returncode == 0
-    lines = [line.split() for line in result.stdout.splitlines()]
-    assert ["atmosphere", "exponential", "aga-studio", "0.1.0", "ok"] in lines
-    assert ["study", "gravity_assist", "aga-studio", "0.1.0", "ok"] in lines
+    # kind, name, distribution, version, then the plugin's summary, then its status
+    lines = [(words[:4], words[-1]) for words in map(str.split, result.stdout.splitlines())]
+    assert (["atmosphere", "exponential", "aga-studio", "0.1.0"], "ok") in lines
+    assert (["study", "gravity_assist", "aga-studio", "0.1.0"], "ok") in lines

@@ -34,6 +34,8 @@ def test_installed_plugins_are_listed_and_the_broken_one_is_reported(plugin_env,
     lines = {tuple(line.split()[:2]): line for line in result.stdout.splitlines()}
     glenn = lines[("atmosphere", "mars_glenn")]
     assert "aga-studio-mars-glenn" in glenn and "0.1.0" in glenn and glenn.endswith("ok")
+    # each plugin's one-line summary (Plugin.summary) is shown
+    assert "HAB-style panel method" in lines[("aerodynamics", "hab")]
     broken = lines[("atmosphere", "broken")]
     assert "aga-studio-broken-plugin" in broken
     assert "error: ModuleNotFoundError" in broken and "a_dependency_that_is_not_installed" in broken
