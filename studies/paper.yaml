@@ -52,6 +52,8 @@ study:
       title: "Figs. 14-17"
       study: mars_temperatures
       inputs: {study.refinement_run: refinement}
+      rename_vehicles: {soln1: max_velocity, soln2: intermediate, soln3: min_heating}
+      overrides: ["study.figure_vehicles=[max_velocity,min_heating]"]
       optional: true
 
 run:
