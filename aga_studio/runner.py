@@ -152,7 +152,7 @@ def _log_traceback(run_dir: Path, error: BaseException) -> Path:
     try:
         with open(path, "a") as stream:
             stream.write(logging.Formatter().format(record) + "\n")
-    except OSError:
+    except OSError:  # a full or read-only disk: the one-line reason on stderr still reports it
         pass
     return path
 
