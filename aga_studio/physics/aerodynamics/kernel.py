@@ -1,7 +1,7 @@
 """Compiled (numba) panel kernel of :func:`~aga_studio.physics.aerodynamics.panel_aerodynamics`:
 the same method, formulas and resampled lookup as the numpy path of panel.py (whose module
-docstring is the specification, and which is this kernel's oracle in the tests), fused into one
-pass over the panels per angle. Every option of PanelMethodOptions is supported.
+docstring is the specification, and which is this kernel's oracle in the tests), fused into a
+few passes over a block of panels per angle. Every option of PanelMethodOptions is supported.
 
 What it computes: for each angle, the body-axis sums / q_inf of the pressure part (F_x, F_z, M_y)
 and of the friction part: the quantities the numpy path hands to ``_coefficients``. They differ
@@ -13,8 +13,12 @@ normal components and moment arm, friction weights with 0.664 / sqrt(Re_x) folde
 region's method, wall temperature and leeward override) are derived from the mesh arrays into a
 small scratch buffer that stays in L1 cache while every angle sweeps the block, so the cost per
 panel-angle does not grow with the mesh, and a new mesh needs no separate setup step (the
-evaluator computes one polar per design, each on a new mesh). The lookup's per-interval arrays
-are the ones the numpy path gathers from (an interleaved copy measured no faster).
+evaluator computes one polar per design, each on a new mesh). Per angle, a block is swept in
+five short loops (incidence and lookup interval; the table gathers; each panel's pressure rule
+and the pressure sums; the Chapman-Rubesin factor; the friction sums): only the gathers stay
+scalar, the other loops are branch-free and vectorize (1.6x the single fused loop, whose
+data-dependent branches also mispredicted on real designs). The lookup's per-interval arrays are
+the ones the numpy path gathers from (an interleaved copy measured 7 % faster: not worth a copy).
 
 Compilation: one explicit signature, compiled when this module is first imported (about 1.3 s),
 with ``cache=True``: numba keeps the machine code in NUMBA_CACHE_DIR if that is set, else in
@@ -38,8 +42,8 @@ from ..gas.tables import FlowTables
 from ..mesh import LEADING_EDGE, NOSE, PanelMesh
 from .lookup import incidence_lookup
 
-#: Panels per block: the block's 13 float constants per panel take 26 KiB, inside a 32-48 KiB L1
-#: data cache (64 to 4096 measured the same on the default and the 4x mesh).
+#: Panels per block: the block's 13 constants and 6 per-angle values per panel take 38 KiB, inside
+#: a 48 KiB L1 data cache.
 BLOCK_PANELS = 256
 
 #: Pressure rule of a panel facing the flow (panel.py's method codes).
@@ -93,6 +97,13 @@ def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
     kanx = np.empty(BLOCK_PANELS)
     kanz = np.empty(BLOCK_PANELS)
     kam = np.empty(BLOCK_PANELS)
+    # per angle: s = sin(theta), lookup interval and fraction, C_p, T_e, Chapman factor
+    s_of = np.empty(BLOCK_PANELS)
+    interval = np.empty(BLOCK_PANELS, dtype=np.int32)
+    frac = np.empty(BLOCK_PANELS)
+    cp_of = np.empty(BLOCK_PANELS)
+    te_of = np.full(BLOCK_PANELS, t_inf)  # stays T_inf without friction (no gathers)
+    chapman = np.empty(BLOCK_PANELS)
     # per region: Newtonian where facing the flow; fixed leeward C_p (wake or Newtonian
     # shadow, T_e = T_inf there) and its value; running length from the nose; friction's wall
     # factor
@@ -147,9 +158,64 @@ def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
         for a in range(n_angles):
             ca = cos_a[a]
             sa = sin_a[a]
+            # (1) s = sin(theta) and the lookup interval of every panel
+            for j in range(nb):
+                s = -ca * nx[j] - sa * nz[j]
+                s = min(max(s, -1.0), 1.0)
+                x = (s - s0) * inv_ds
+                i = min(max(int(x), 0), n_intervals - 1)
+                s_of[j] = s
+                interval[j] = i
+                frac[j] = x - i
+            # (2) the table gathers, alone in their loop: the other loops then vectorize
+            if friction:
+                for j in range(nb):
+                    i = interval[j]
+                    cp_of[j] = cp_slope[i] * frac[j] + cp0[i]
+                    te_of[j] = te_slope[i] * frac[j] + te0[i]
+            else:
+                for j in range(nb):
+                    i = interval[j]
+                    cp_of[j] = cp_slope[i] * frac[j] + cp0[i]
+            # (3) each panel's rule (T_e = T_inf where a fixed leeward C_p holds), the pressure sums
             px = 0.0
             pz = 0.0
             pm = 0.0
+            for j in range(nb):
+                s = s_of[j]
+                cp_table = cp_of[j]
+                windward = s > 0.0
+                cp_windward = cp_max * s * s if newton[j] else cp_table
+                cp_leeward = lee_cp[j] if lee_fixed[j] else cp_table
+                cp = cp_windward if windward else cp_leeward
+                px += cp * wx[j]
+                pz += cp * wz[j]
+                pm += cp * wm[j]
+                # stores after the loads: their order lets this loop vectorize
+                cp_of[j] = cp
+                te_of[j] = t_inf if lee_fixed[j] and not windward else te_of[j]
+            out[a, 0] -= px
+            out[a, 1] -= pz
+            out[a, 2] -= pm
+            if not friction:
+                continue
+            # (4) the Chapman-Rubesin factor C = (T_e / T_w)^(1 - omega), one loop per form
+            if not chapman_edge:
+                for j in range(nb):
+                    chapman[j] = wall[j]
+            elif power_code == _POWER_QUARTER:  # the default omega = 0.75
+                for j in range(nb):
+                    chapman[j] = math.sqrt(math.sqrt(te_of[j] * wall[j]))
+            elif power_code == _POWER_HALF:
+                for j in range(nb):
+                    chapman[j] = math.sqrt(te_of[j] * wall[j])
+            elif power_code == _POWER_ONE:
+                for j in range(nb):
+                    chapman[j] = 1.0
+            else:
+                for j in range(nb):
+                    chapman[j] = (te_of[j] * wall[j]) ** power
+            # (5) the friction sums: C_f / (k_f cos theta) = sqrt(C p_e/p_inf) / cos theta
             g0 = 0.0
             g1 = 0.0
             g2 = 0.0
@@ -157,51 +223,17 @@ def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
             h1 = 0.0
             h2 = 0.0
             for j in range(nb):
-                s = -ca * nx[j] - sa * nz[j]
-                s = min(max(s, -1.0), 1.0)
-                x = (s - s0) * inv_ds
-                i = min(max(int(x), 0), n_intervals - 1)
-                f = x - i
-                cp = cp_slope[i] * f + cp0[i]
-                te = t_inf
-                if friction:
-                    te = te_slope[i] * f + te0[i]
-                if s > 0.0:
-                    if newton[j]:
-                        cp = cp_max * s * s
-                elif lee_fixed[j]:
-                    cp = lee_cp[j]
-                    te = t_inf
-                px += cp * wx[j]
-                pz += cp * wz[j]
-                pm += cp * wm[j]
-                if friction:
-                    pe = max(cp * q_over_p + 1.0, 0.0)
-                    cos2 = 1.0 - s * s
-                    if cos2 > 1e-24:
-                        # Chapman-Rubesin factor C = (T_e / T_w)^(1 - omega)
-                        if not chapman_edge:
-                            c = wall[j]
-                        elif power_code == _POWER_QUARTER:  # the default omega = 0.75
-                            c = math.sqrt(math.sqrt(te * wall[j]))
-                        elif power_code == _POWER_HALF:
-                            c = math.sqrt(te * wall[j])
-                        elif power_code == _POWER_ONE:
-                            c = 1.0
-                        else:
-                            c = (te * wall[j]) ** power
-                        # C_f / (k_f cos theta) = sqrt(C p_e/p_inf) / cos theta
-                        u = math.sqrt(c * pe / cos2)
-                        v = u * s
-                        g0 += u * ka[j]
-                        g1 += u * kadz[j]
-                        g2 += u * kadx[j]
-                        h0 += v * kanx[j]
-                        h1 += v * kanz[j]
-                        h2 += v * kam[j]
-            out[a, 0] -= px
-            out[a, 1] -= pz
-            out[a, 2] -= pm
+                s = s_of[j]
+                pe = max(cp_of[j] * q_over_p + 1.0, 0.0)
+                cos2 = 1.0 - s * s
+                u = math.sqrt(chapman[j] * pe / cos2) if cos2 > 1e-24 else 0.0
+                v = u * s
+                g0 += u * ka[j]
+                g1 += u * kadz[j]
+                g2 += u * kadx[j]
+                h0 += v * kanx[j]
+                h1 += v * kanz[j]
+                h2 += v * kam[j]
             # friction force along t = V_hat + s n (|t| = cos theta), body axes
             out[a, 3] += g0 * ca + h0
             out[a, 4] += g0 * sa + h1
@@ -209,11 +241,15 @@ def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
 
 
 def _compile(function):
-    # error_model="numpy": no ZeroDivisionError checks in the loops
+    # error_model="numpy": no ZeroDivisionError checks in the loops. fastmath "reassoc" only: it
+    # lets the sums over a block's panels vectorize (their order of additions changes, some
+    # 1e-14 relative); no FMA contraction (it moved the friction sums by 3e-12) and no
+    # assumptions about NaN or infinity (a bad table must still show downstream).
+    options = {"nogil": True, "error_model": "numpy", "fastmath": {"reassoc"}}
     try:
-        return numba.njit(_SIGNATURE, cache=True, nogil=True, error_model="numpy")(function)
+        return numba.njit(_SIGNATURE, cache=True, **options)(function)
     except RuntimeError:  # numba: "cannot cache function ...: no locator available"
-        return numba.njit(_SIGNATURE, cache=False, nogil=True, error_model="numpy")(function)
+        return numba.njit(_SIGNATURE, cache=False, **options)(function)
 
 
 _polar_sums_compiled = _compile(_polar_sums)
