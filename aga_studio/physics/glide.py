@@ -44,6 +44,35 @@ _GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
 _GL8_X = 0.5 * (_GL8_X + 1.0)
 _GL8_W = 0.5 * _GL8_W
 
+
+def _gauss_legendre_integrals(n: int) -> np.ndarray:
+    """(n, n + 1): with f_k the values of f at the n Gauss-Legendre nodes on [0, 1], f @ this
+    gives the power-series coefficients in x = 2 tau - 1 (in [-1, 1]) of the integral from 0 to
+    tau of f's interpolating polynomial. The interpolant's Legendre coefficients come from the
+    rule's discrete orthogonality (exact to degree 2n - 1), so nothing ill-conditioned is
+    inverted; the Legendre series is then rewritten as a power series on [-1, 1]."""
+    legendre = np.polynomial.legendre
+    x, w = legendre.leggauss(n)
+    # a_j = (2j + 1)/2 sum_k w_k P_j(x_k) f_k
+    to_series = legendre.legvander(x, n - 1) * (w * 0.5)[:, None] * (2 * np.arange(n) + 1)
+    # the integral in tau from 0 (x = -1): d tau = dx / 2
+    integrate = np.array([legendre.legint(row, lbnd=-1, scl=0.5) for row in np.eye(n)])
+    to_power = np.zeros((n + 1, n + 1))
+    for degree in range(n + 1):  # row: P_degree as a power series (leg2poly trims zeros)
+        to_power[degree, : degree + 1] = legendre.leg2poly(np.eye(n + 1)[degree])
+    return to_series @ integrate @ to_power
+
+
+_GL8_INTEGRAL = _gauss_legendre_integrals(8)
+
+
+def _horner(coefficients: list[float], x: float) -> float:
+    """A power series at one point, in float arithmetic (no numpy per-call overhead)."""
+    value = 0.0
+    for coefficient in reversed(coefficients):
+        value = value * x + coefficient
+    return value
+
 DragPolar = Callable[[np.ndarray], np.ndarray]
 
 
@@ -201,24 +230,44 @@ def equilibrium_glide(
     v_s = v_s_plus(edges, theta)
     best = int(np.argmax(v_s))
 
-    # Refine between the neighbouring grid points; theta(sigma) from the left one by 8-point GL.
+    # Refine between the neighbouring grid points. There theta and t are integrals of the
+    # interpolating polynomials of their rates at 8 Gauss-Legendre nodes (one vectorized call of
+    # the polar; at the interval's end exactly the 8-point Gauss-Legendre rule), so that the
+    # search itself is scalar arithmetic.
     lo = edges[max(best - 1, 0)]
     hi = edges[min(best + 1, edges.size - 1)]
+    width = hi - lo
+    dtheta_nodes, dt_nodes, _, _ = rates(lo + width * _GL8_X)
+    theta_coefficients = width * (dtheta_nodes @ _GL8_INTEGRAL)
+    time_coefficients = width * (dt_nodes @ _GL8_INTEGRAL)
     theta_lo = theta[max(best - 1, 0)]
 
-    def theta_at(sigma):
-        dtheta, _, _, _ = rates(lo + (sigma - lo) * _GL8_X)
-        return theta_lo + (sigma - lo) * float(dtheta @ _GL8_W)
+    theta_series = theta_coefficients.tolist()
+    theta_series_lo = _horner(theta_series, -1.0)  # subtracted: theta_at(lo) is theta_lo exactly
 
-    search = minimize_scalar(lambda s: -float(v_s_plus(s, theta_at(s))), bounds=(lo, hi),
-                             method="bounded", options={"xatol": 1e-10 * max(sigma_max, 1.0)})
+    def theta_at(sigma: float) -> float:
+        return theta_lo + (_horner(theta_series, 2.0 * (sigma - lo) / width - 1.0)
+                           - theta_series_lo)
+
+    def v_s_exit(sigma: float) -> float:
+        """v_s_plus at one sigma, in float arithmetic: the search calls it a dozen times, and
+        numpy's per-call overhead on scalars was most of the glide's time."""
+        v_inf = math.sqrt(max(gr + excess0 * math.exp(-sigma) - 2.0 * gr, 0.0))
+        e_out = 1.0 + r * v_inf**2 / mu_m3_s2
+        bending = delta_in + theta_at(sigma) + math.asin(1.0 / e_out)
+        return math.sqrt(planet_speed_m_s**2 + v_inf**2 + 2.0 * planet_speed_m_s * v_inf
+                         * math.cos(approach_angle_rad - bending))
+
+    search = minimize_scalar(lambda s: -v_s_exit(s), bounds=(lo, hi), method="bounded",
+                             options={"xatol": 1e-10 * max(sigma_max, 1.0)})
     sigma_exit = float(search.x)
     # The bounded search never evaluates the bounds themselves: keep a grid point if it is better.
     if v_s[best] >= -search.fun:
         sigma_exit = float(edges[best])
     theta_exit = theta_at(sigma_exit)
-    _, dt_exit, _, _ = rates(lo + (sigma_exit - lo) * _GL8_X)
-    time_exit = time[max(best - 1, 0)] + (sigma_exit - lo) * float(dt_exit @ _GL8_W)
+    time_series = time_coefficients.tolist()
+    time_exit = time[max(best - 1, 0)] + (
+        _horner(time_series, 2.0 * (sigma_exit - lo) / width - 1.0) - _horner(time_series, -1.0))
 
     u_exit = float(speed_sq(sigma_exit))
     v_inf_plus = math.sqrt(max(u_exit - 2.0 * gr, 0.0))

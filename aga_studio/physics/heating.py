@@ -206,25 +206,24 @@ def radiative_equilibrium_wall_temperature_k(cold_wall_flux_w_cm2, recovery_enth
     q_c is the cold-wall convective flux (its hot-wall factor is what couples T_w), q_f a flux that
     does not depend on the wall (radiative heating). The residual is increasing and convex in T, so
     Newton started at the upper bound T0 = ((q_c + q_f)/(eps sigma))^(1/4) (where the residual is
-    >= 0) decreases monotonically to the root without overshoot: vectorized, no bracketing failure.
-    Converges to |dT| < tolerance_k (default 1e-6 K). Broadcasts over all inputs.
+    >= 0) decreases monotonically to the root without overshoot: no bracketing failure. Each
+    element converges to |dT| < tolerance_k (default 1e-6 K), in a compiled loop
+    (aga_studio.physics.heating_kernel). Broadcasts over all inputs.
     """
+    from .heating_kernel import wall_temperature_compiled  # numba: imported on first use
+
     q_c = np.asarray(cold_wall_flux_w_cm2, dtype=float) * W_PER_CM2
     q_f = np.asarray(fixed_flux_w_cm2, dtype=float) * W_PER_CM2
-    if np.any(q_c < 0) or np.any(q_f < 0):
+    if q_c.min(initial=0.0) < 0 or q_f.min(initial=0.0) < 0:
         raise ValueError("heat fluxes must be >= 0")
     eps_sigma = np.asarray(emissivity, dtype=float) * STEFAN_BOLTZMANN_W_M2_K4
     slope = q_c * wall_cp_j_kg_k / np.asarray(recovery_enthalpy_j_kg, dtype=float)
-    q_c, q_f, eps_sigma, slope = np.broadcast_arrays(q_c, q_f, eps_sigma, slope)
-    t = ((q_c + q_f) / eps_sigma) ** 0.25
-    for _ in range(max_iterations):
-        residual = eps_sigma * t**4 + slope * t - (q_c + q_f)
-        derivative = 4.0 * eps_sigma * t**3 + slope
-        with np.errstate(invalid="ignore", divide="ignore"):
-            step = np.where(derivative > 0.0, residual / derivative, 0.0)
-        t = t - step
-        if np.all(np.abs(step) < tolerance_k):
-            return t
+    q_total, eps_sigma, slope = np.broadcast_arrays(q_c + q_f, eps_sigma, slope)
+    t = np.empty(q_total.shape)
+    flat = (np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
+            for a in (q_total, eps_sigma, slope))
+    if wall_temperature_compiled(*flat, float(tolerance_k), int(max_iterations), t.reshape(-1)):
+        return t
     raise RuntimeError("wall-temperature iteration did not converge")  # not reached for q >= 0
 
 

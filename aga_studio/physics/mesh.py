@@ -37,41 +37,18 @@ def triangle_geometry(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Unit normals (right-hand rule on the vertex order), centroids and areas of triangles.
 
-    A zero-area triangle gets a zero normal rather than NaN. Computed in float64.
+    A zero-area triangle gets a zero normal rather than NaN. Computed in float64, in one compiled
+    pass (aga_studio.physics.mesh_kernel; numba is imported on the first call).
     """
-    vertices = np.asarray(vertices, dtype=np.float64)  # no copy when already float64
-    # Few (F, 3) temporaries, updated in place: besides the arithmetic, fresh memory costs page
-    # faults. np.take on rows is several times faster than fancy indexing vertices[faces[:, 0]].
-    p0 = np.take(vertices, faces[:, 0], axis=0)
-    e1 = np.take(vertices, faces[:, 1], axis=0)  # p1 until it becomes p1 - p0
-    e2 = np.take(vertices, faces[:, 2], axis=0)  # p2 until it becomes p2 - p0
-    centroids = p0 + e1
-    centroids += e2
-    centroids *= 1.0 / 3.0
-    e1 -= p0
-    e2 -= p0
-    ax, ay, az = e1.T
-    bx, by, bz = e2.T
-    # explicit cross product, into the buffer of p0 (no longer needed): faster than np.cross
-    cross = p0
-    cx, cy, cz = cross.T
-    np.subtract(ay * bz, az * by, out=cx)
-    np.subtract(az * bx, ax * bz, out=cy)
-    np.subtract(ax * by, ay * bx, out=cz)
-    # |cross|^2 summed (x + z) + y: the order of the np.einsum("ij,ij->i") used here before, which
-    # keeps the areas' bits; by columns it is faster
-    twice_area = cx * cx
-    twice_area += cz * cz
-    twice_area += cy * cy
-    np.sqrt(twice_area, out=twice_area)
-    # a zero-area triangle is divided by 1 rather than 0 (np.where only when there is one)
-    positive = twice_area.size > 0 and twice_area.min() > 0.0
-    safe = twice_area if positive else np.where(twice_area > 0.0, twice_area, 1.0)
-    normals = cross  # divided in place, column by column (faster than by a (F, 1) broadcast)
-    for column in (cx, cy, cz):
-        np.divide(column, safe, out=column)
-    twice_area *= 0.5
-    return normals, centroids, twice_area
+    from .mesh_kernel import triangle_geometry_compiled
+
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
+    faces = np.ascontiguousarray(faces, dtype=np.intp)
+    n_faces = faces.shape[0]
+    normals, centroids, areas = np.empty((n_faces, 3)), np.empty((n_faces, 3)), np.empty(n_faces)
+    if n_faces:
+        triangle_geometry_compiled(vertices, faces, normals, centroids, areas)
+    return normals, centroids, areas
 
 
 def regions_from_normals(

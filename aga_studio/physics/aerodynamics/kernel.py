@@ -20,14 +20,11 @@ scalar, the other loops are branch-free and vectorize (1.6x the single fused loo
 data-dependent branches also mispredicted on real designs). The lookup's per-interval arrays are
 the ones the numpy path gathers from (an interleaved copy measured 7 % faster: not worth a copy).
 
-Compilation: one explicit signature, compiled when this module is first imported (about 1.3 s),
-with ``cache=True``: numba keeps the machine code in NUMBA_CACHE_DIR if that is set, else in
-__pycache__ beside this file, else (a read-only install) in the user's cache directory
-(~/.cache/numba), and a later process only loads it. Where no cache directory can be written at
-all, the kernel is compiled in memory in each process. :func:`warm_up` runs it once (importing
-this module compiles or loads it): call it in a parent process before it forks workers.
-Importing numba alone takes about 0.25 s, so panel.py imports this module only when the compiled
-path is asked for.
+Compilation: one explicit signature, compiled when this module is first imported (about 1.3 s)
+and cached on disk (aga_studio.physics.compiled). :func:`warm_up` runs it once (importing this
+module compiles or loads it): call it in a parent process before it forks workers. Importing
+numba alone takes about 0.25 s, so panel.py imports this module only when the compiled path is
+asked for.
 """
 
 from __future__ import annotations
@@ -38,6 +35,7 @@ import time
 import numba
 import numpy as np
 
+from ..compiled import compile_cached
 from ..gas.tables import FlowTables
 from ..mesh import LEADING_EDGE, NOSE, PanelMesh
 from .lookup import incidence_lookup
@@ -240,19 +238,10 @@ def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
             out[a, 5] += g1 * ca - g2 * sa + h2
 
 
-def _compile(function):
-    # error_model="numpy": no ZeroDivisionError checks in the loops. fastmath "reassoc" only: it
-    # lets the sums over a block's panels vectorize (their order of additions changes, some
-    # 1e-14 relative); no FMA contraction (it moved the friction sums by 3e-12) and no
-    # assumptions about NaN or infinity (a bad table must still show downstream).
-    options = {"nogil": True, "error_model": "numpy", "fastmath": {"reassoc"}}
-    try:
-        return numba.njit(_SIGNATURE, cache=True, **options)(function)
-    except RuntimeError:  # numba: "cannot cache function ...: no locator available"
-        return numba.njit(_SIGNATURE, cache=False, **options)(function)
-
-
-_polar_sums_compiled = _compile(_polar_sums)
+# fastmath "reassoc" only: it lets the sums over a block's panels vectorize (their order of
+# additions changes, some 1e-14 relative); no FMA contraction (it moved the friction sums by
+# 3e-12) and no assumptions about NaN or infinity (a bad table must still show downstream).
+_polar_sums_compiled = compile_cached(_SIGNATURE, _polar_sums, fastmath={"reassoc"})
 
 
 def _power_code(power: float) -> int:

@@ -1,0 +1,47 @@
+"""Compiled (numba) panel geometry of :func:`aga_studio.physics.mesh.triangle_geometry`: one
+pass over the triangles, the same formulas in the same order as the numpy code it replaced
+(tests/physics/waverider_reference.py keeps that code; the two agree bit for bit), 6x faster on
+the default waverider mesh (no (F, 3) temporaries and their page faults)."""
+
+from __future__ import annotations
+
+import math
+
+import numba
+
+from .compiled import compile_cached
+
+_SIGNATURE = numba.void(
+    numba.types.Array(numba.float64, 2, "C", readonly=True),  # vertices (V, 3)
+    numba.types.Array(numba.intp, 2, "C", readonly=True),  # faces (F, 3)
+    numba.types.Array(numba.float64, 2, "C"),  # out: unit normals (F, 3)
+    numba.types.Array(numba.float64, 2, "C"),  # out: centroids (F, 3)
+    numba.types.Array(numba.float64, 1, "C"),  # out: areas (F,)
+)
+
+
+def _triangle_geometry(vertices, faces, normals, centroids, areas):
+    third = 1.0 / 3.0
+    for k in range(faces.shape[0]):
+        a, b, c = faces[k, 0], faces[k, 1], faces[k, 2]
+        p0x, p0y, p0z = vertices[a, 0], vertices[a, 1], vertices[a, 2]
+        p1x, p1y, p1z = vertices[b, 0], vertices[b, 1], vertices[b, 2]
+        p2x, p2y, p2z = vertices[c, 0], vertices[c, 1], vertices[c, 2]
+        centroids[k, 0] = (p0x + p1x + p2x) * third
+        centroids[k, 1] = (p0y + p1y + p2y) * third
+        centroids[k, 2] = (p0z + p1z + p2z) * third
+        ax, ay, az = p1x - p0x, p1y - p0y, p1z - p0z
+        bx, by, bz = p2x - p0x, p2y - p0y, p2z - p0z
+        cx = ay * bz - az * by
+        cy = az * bx - ax * bz
+        cz = ax * by - ay * bx
+        # |cross|^2 summed (x + z) + y: the order of the einsum the reference uses
+        twice_area = math.sqrt(cx * cx + cz * cz + cy * cy)
+        safe = twice_area if twice_area > 0.0 else 1.0  # zero area: a zero normal, not NaN
+        normals[k, 0] = cx / safe
+        normals[k, 1] = cy / safe
+        normals[k, 2] = cz / safe
+        areas[k] = 0.5 * twice_area
+
+
+triangle_geometry_compiled = compile_cached(_SIGNATURE, _triangle_geometry)
