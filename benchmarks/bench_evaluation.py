@@ -1,13 +1,14 @@
 """Speed of the coupled design evaluation: one design with warm gas tables, and batches on 2
 worker processes against one.
 
-    python benchmarks/bench_evaluation.py [--designs 200] [--batch 50] [--batches 20]
+    python benchmarks/bench_evaluation.py [--designs 200] [--batch 50] [--batches 20] [--rounds 3]
 
 Prints the median time of one evaluation over random feasible designs of the paper's design
 space (target <= 3 ms on one core), the ratio against a naive evaluation of the same designs (a
 Python loop over the polar's angles, one angle at a time, with the numpy panel path, in the same
 process), and the rates of `--batches` batches of `--batch` designs on 1 and on 2 processes
-(one persistent pool, as a study uses it; target >= 1.8x).
+(one persistent pool, as a study uses it), measured in alternation `--rounds` times, with the
+median ratio (target >= 1.8x).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ def main() -> None:
     parser.add_argument("--designs", type=int, default=200)
     parser.add_argument("--batch", type=int, default=50)
     parser.add_argument("--batches", type=int, default=20)
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
     cache = tempfile.mkdtemp(prefix="aga-bench-")
     run = compose("mars_design", [f"run.cache_dir={cache}", "run.progress=false"])
@@ -82,17 +84,24 @@ def main() -> None:
 
     batches = [random_designs(np.random.default_rng(seed), args.batch)
                for seed in range(1, args.batches + 1)]
-    rates = {}
+    # the rates of 1 and 2 processes measured in alternation, --rounds times: the ratio of each
+    # round, and their median (a single pair moves by several % with the machine's background)
+    rates: dict[int, list[float]] = {1: [], 2: []}
     for workers in (1, 2):
-        evaluator.evaluate_many(batches[0], workers=workers)  # the pool starts once per run
-        t0 = time.perf_counter()
-        for batch in batches:
-            evaluator.evaluate_many(batch, workers=workers)
-        rates[workers] = args.batch * len(batches) / (time.perf_counter() - t0)
-        print(f"{len(batches)} batches of {args.batch} designs on {workers} process(es): "
-              f"{rates[workers]:.0f} designs/s")
+        evaluator.evaluate_many(batches[0], workers=workers)  # warm; the pool starts once per run
+    for _ in range(args.rounds):
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            for batch in batches:
+                evaluator.evaluate_many(batch, workers=workers)
+            rates[workers].append(args.batch * len(batches) / (time.perf_counter() - t0))
     evaluator.close()
-    print(f"2 workers / 1 process: {rates[2] / rates[1]:.2f}x (target >= 1.8x)")
+    ratios = [two / one for one, two in zip(rates[1], rates[2], strict=True)]
+    for workers in (1, 2):
+        print(f"{len(batches)} batches of {args.batch} designs on {workers} process(es): "
+              f"{' '.join(f'{rate:.0f}' for rate in rates[workers])} designs/s")
+    print(f"2 workers / 1 process: {' '.join(f'{r:.2f}' for r in ratios)}x; median "
+          f"{float(np.median(ratios)):.2f}x (target >= 1.8x)")
 
 
 if __name__ == "__main__":

@@ -62,15 +62,17 @@ def _array(plugin: str, name: str, value: Any, shape: tuple[int, ...] | None = N
         raise PluginOutputError(plugin, f"{name} is {value!r}, not numbers") from None
     if shape is not None and array.shape != shape:
         raise PluginOutputError(plugin, f"{name} has shape {array.shape}, expected {shape}")
-    bad = ~np.isfinite(array)
-    if np.any(bad):
+    # one reduction each on the common path (no mask): some 30 checks per design evaluation
+    if not np.isfinite(array).all():
+        bad = ~np.isfinite(array)
         index = np.unravel_index(int(np.argmax(bad)), array.shape) if array.ndim else ()
         where = f" at index {tuple(int(i) for i in index)}" if array.ndim else ""
         raise PluginOutputError(plugin, f"{name} = {float(array[index])!r}{where}: must be "
                                 "finite")
     if minimum is not None:
-        low = array <= minimum if strict else array < minimum
-        if np.any(low):
+        lowest = array.min(initial=math.inf)
+        if lowest <= minimum if strict else lowest < minimum:
+            low = array <= minimum if strict else array < minimum
             index = np.unravel_index(int(np.argmax(low)), array.shape) if array.ndim else ()
             where = f" at index {tuple(int(i) for i in index)}" if array.ndim else ""
             relation = ">" if strict else ">="

@@ -117,8 +117,12 @@ def total_enthalpy_j_kg(speed_m_s, freestream_enthalpy_j_kg=0.0):
 
 def adiabatic_wall_enthalpy_j_kg(speed_m_s, sweep_rad=0.0, freestream_enthalpy_j_kg=0.0):
     """h_aw = h_inf + (1 - 0.2 sin^2 L) V^2/2 (paper, after Eq. 9); L = 0 gives H."""
+    return _adiabatic_wall_enthalpy(speed_m_s, np.sin(sweep_rad), freestream_enthalpy_j_kg)
+
+
+def _adiabatic_wall_enthalpy(speed_m_s, sin_sweep, freestream_enthalpy_j_kg):
     v = np.asarray(speed_m_s, dtype=float)
-    return freestream_enthalpy_j_kg + (1.0 - 0.2 * np.sin(sweep_rad) ** 2) * 0.5 * v**2
+    return freestream_enthalpy_j_kg + (1.0 - 0.2 * sin_sweep**2) * 0.5 * v**2
 
 
 def _wall_factor(wall_enthalpy_j_kg, recovery_enthalpy_j_kg):
@@ -149,13 +153,20 @@ def radiative_stagnation_w_cm2(density_kg_m3, speed_m_s, nose_radius_m,
 def swept_cylinder_w_cm2(density_kg_m3, speed_m_s, radius_m, sweep_rad, wall_enthalpy_j_kg=0.0,
                          freestream_enthalpy_j_kg=0.0):
     """Eq. 9: swept-cylinder (leading-edge line) convective flux, W/cm^2."""
+    sweep = np.asarray(sweep_rad, dtype=float)
+    sin_l = np.sin(sweep)
+    h_aw = _adiabatic_wall_enthalpy(speed_m_s, sin_l, freestream_enthalpy_j_kg)
+    return _swept_cylinder(density_kg_m3, speed_m_s, radius_m, sin_l, np.cos(sweep),
+                           wall_enthalpy_j_kg, h_aw)
+
+
+def _swept_cylinder(density_kg_m3, speed_m_s, radius_m, sin_sweep, cos_sweep, wall_enthalpy_j_kg,
+                    adiabatic_wall_enthalpy):
     rho = np.asarray(density_kg_m3, dtype=float)
     v = np.asarray(speed_m_s, dtype=float)
-    sweep = np.asarray(sweep_rad, dtype=float)
-    h_aw = adiabatic_wall_enthalpy_j_kg(v, sweep, freestream_enthalpy_j_kg)
     return (SWEPT_CYLINDER_COEFFICIENT * np.sqrt(rho / radius_m) * v**VELOCITY_EXPONENT
-            * (1.0 - 0.2 * np.sin(sweep) ** 2) * np.cos(sweep)
-            * _wall_factor(wall_enthalpy_j_kg, h_aw))
+            * (1.0 - 0.2 * sin_sweep**2) * cos_sweep
+            * _wall_factor(wall_enthalpy_j_kg, adiabatic_wall_enthalpy))
 
 
 def flat_plate_laminar_w_cm2(density_kg_m3, speed_m_s, x_m, incidence_rad, wall_enthalpy_j_kg=0.0,
@@ -165,36 +176,55 @@ def flat_plate_laminar_w_cm2(density_kg_m3, speed_m_s, x_m, incidence_rad, wall_
     recovery_enthalpy_j_kg is the h_aw of the (1 - h_w/h_aw) factor; by default the unswept
     h_aw = h_inf + V^2/2 (the paper's h_aw at L = 0).
     """
-    rho = np.asarray(density_kg_m3, dtype=float)
-    v = np.asarray(speed_m_s, dtype=float)
-    x = np.asarray(x_m, dtype=float)
-    if np.any(x <= 0.0):
-        raise ValueError("the flat-plate running length x must be > 0 (the flux is singular at 0)")
     # Eq. 10 is a windward correlation: a leeward surface (t < 0) gets no flux from it.
     incidence = np.clip(np.asarray(incidence_rad, dtype=float), 0.0, 0.5 * np.pi)
     if recovery_enthalpy_j_kg is None:
-        recovery_enthalpy_j_kg = adiabatic_wall_enthalpy_j_kg(v, 0.0, freestream_enthalpy_j_kg)
+        recovery_enthalpy_j_kg = adiabatic_wall_enthalpy_j_kg(speed_m_s, 0.0,
+                                                              freestream_enthalpy_j_kg)
     cos_t = np.maximum(np.cos(incidence), 0.0)  # cos(90 deg) rounds to 6e-17, never below 0
-    return (FLAT_PLATE_COEFFICIENT * np.sqrt(rho * cos_t / x) * v**VELOCITY_EXPONENT
-            * np.sin(incidence) * _wall_factor(wall_enthalpy_j_kg, recovery_enthalpy_j_kg))
+    return _flat_plate(density_kg_m3, speed_m_s, x_m, np.sin(incidence), cos_t,
+                       wall_enthalpy_j_kg, recovery_enthalpy_j_kg)
+
+
+def _flat_plate(density_kg_m3, speed_m_s, x_m, sin_incidence, cos_incidence, wall_enthalpy_j_kg,
+                recovery_enthalpy_j_kg):
+    rho = np.asarray(density_kg_m3, dtype=float)
+    v = np.asarray(speed_m_s, dtype=float)
+    x = np.asarray(x_m, dtype=float)
+    if x.min(initial=np.inf) <= 0.0:
+        raise ValueError("the flat-plate running length x must be > 0 (the flux is singular at 0)")
+    return (FLAT_PLATE_COEFFICIENT * np.sqrt(rho * cos_incidence / x) * v**VELOCITY_EXPONENT
+            * sin_incidence * _wall_factor(wall_enthalpy_j_kg, recovery_enthalpy_j_kg))
 
 
 def leading_edge_w_cm2(density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m, angle_of_attack_rad=0.0,
                        wall_enthalpy_j_kg=0.0, freestream_enthalpy_j_kg=0.0):
     """Eq. 8: swept cylinder combined with a flat plate at t = 90 deg - L, times cos(alpha), W/cm^2.
 
-    sweep_rad and x_m (running length along the leading edge from the nose, m, > 0) broadcast
-    together, so a whole leading edge is one call.
+    sweep_rad (in [0, pi/2]) and x_m (running length along the leading edge from the nose, m,
+    > 0) broadcast together, so a whole leading edge is one call.
     """
+    return _leading_edge(density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m, angle_of_attack_rad,
+                         wall_enthalpy_j_kg, freestream_enthalpy_j_kg)[0]
+
+
+def _leading_edge(density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m, angle_of_attack_rad,
+                  wall_enthalpy_j_kg, freestream_enthalpy_j_kg):
+    """(Eq. 8 flux, W/cm^2; its h_aw, J/kg), from one sine and one cosine of the sweep: the
+    flat plate at t = 90 deg - L has sin t = cos L, cos t = sin L."""
     sweep = np.asarray(sweep_rad, dtype=float)
-    h_aw = adiabatic_wall_enthalpy_j_kg(speed_m_s, sweep, freestream_enthalpy_j_kg)
-    q_cyl = swept_cylinder_w_cm2(density_kg_m3, speed_m_s, radius_m, sweep, wall_enthalpy_j_kg,
-                                 freestream_enthalpy_j_kg)
-    q_fp = flat_plate_laminar_w_cm2(density_kg_m3, speed_m_s, x_m, 0.5 * np.pi - sweep,
-                                    wall_enthalpy_j_kg, h_aw)
+    if sweep.size and not (sweep.min() >= 0.0 and sweep.max() <= 0.5 * np.pi):
+        raise ValueError("a leading edge's sweep must be in [0, pi/2] rad, found "
+                         f"{sweep.min():.6g}..{sweep.max():.6g}")
+    sin_l, cos_l = np.sin(sweep), np.cos(sweep)
+    h_aw = _adiabatic_wall_enthalpy(speed_m_s, sin_l, freestream_enthalpy_j_kg)
+    q_cyl = _swept_cylinder(density_kg_m3, speed_m_s, radius_m, sin_l, cos_l, wall_enthalpy_j_kg,
+                            h_aw)
+    q_fp = _flat_plate(density_kg_m3, speed_m_s, x_m, cos_l, sin_l, wall_enthalpy_j_kg, h_aw)
     # Both terms carry the same (1 - h_w/h_aw); keep its sign so a wall above h_aw gives q < 0.
     sign = np.sign(_wall_factor(wall_enthalpy_j_kg, h_aw))
-    return sign * np.sqrt(q_cyl**2 + (q_fp * np.sin(sweep)) ** 2) * np.cos(angle_of_attack_rad)
+    q = sign * np.sqrt(q_cyl**2 + (q_fp * sin_l) ** 2) * np.cos(angle_of_attack_rad)
+    return q, h_aw
 
 
 def radiative_equilibrium_wall_temperature_k(cold_wall_flux_w_cm2, recovery_enthalpy_j_kg,
@@ -268,10 +298,8 @@ def leading_edge_heating(density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m, *, 
                          wall_cp_j_kg_k, angle_of_attack_rad=0.0, max_temperature_k=np.inf,
                          freestream_enthalpy_j_kg=0.0) -> HeatingResult:
     """Leading edge (Eq. 8) at its radiative-equilibrium temperature; sweep and x as arrays."""
-    sweep = np.asarray(sweep_rad, dtype=float)
-    cold = leading_edge_w_cm2(density_kg_m3, speed_m_s, radius_m, sweep, x_m, angle_of_attack_rad,
-                              0.0, freestream_enthalpy_j_kg)
-    h_aw = adiabatic_wall_enthalpy_j_kg(speed_m_s, sweep, freestream_enthalpy_j_kg)
+    cold, h_aw = _leading_edge(density_kg_m3, speed_m_s, radius_m, sweep_rad, x_m,
+                               angle_of_attack_rad, 0.0, freestream_enthalpy_j_kg)
     return _hot_wall_result(cold, h_aw, 0.0, emissivity, wall_cp_j_kg_k, max_temperature_k)
 
 

@@ -256,32 +256,38 @@ class PanelMesh:
 
     # --- integral quantities ---------------------------------------------------------------------
     @cached_property
+    def _integrals(self) -> tuple[float, float, float, float]:
+        """(volume, surface, base and planform areas), in one compiled pass over the panels."""
+        from .mesh_kernel import mesh_integrals_compiled
+
+        out = np.zeros(4)
+        if self.n_panels:
+            floats = (np.ascontiguousarray(a, dtype=np.float64)
+                      for a in (self.centroids, self.normals, self.areas))
+            mesh_integrals_compiled(*floats, np.ascontiguousarray(self.region, dtype=np.int8),
+                                    BASE, out)
+        return float(out[0]), float(out[1]), float(out[2]), float(out[3])
+
+    @property
     def volume_m3(self) -> float:
         """Enclosed volume by the divergence theorem: V = (1/3) sum (c . n) A over the panels
         (exact for a closed triangulated surface; equals (1/6) sum p0 . (p1 x p2))."""
-        c, n = self.centroids, self.normals
-        flux = c[:, 0] * n[:, 0]  # c . n by columns: faster than einsum on (F, 3)
-        flux += c[:, 2] * n[:, 2]
-        flux += c[:, 1] * n[:, 1]
-        flux *= self.areas
-        # a plain sum, not np.dot(flux, areas): OpenBLAS threads a dot product of more than 10^4
-        # elements, and waking its threads cost ~13 ms per call on a busy 2-core machine
-        return float(flux.sum() / 3.0)
+        return self._integrals[0]
 
-    @cached_property
+    @property
     def surface_area_m2(self) -> float:
-        return float(self.areas.sum())
+        return self._integrals[1]
 
-    @cached_property
+    @property
     def base_area_m2(self) -> float:
-        return float(self.areas[self.region == BASE].sum())
+        return self._integrals[2]
 
-    @cached_property
+    @property
     def wetted_area_m2(self) -> float:
         """All panels except the base."""
-        return float(self.areas[self.region != BASE].sum())
+        return self._integrals[1] - self._integrals[2]
 
-    @cached_property
+    @property
     def planform_area_m2(self) -> float:
         """Area of the body's projection on the x-y plane: (1/2) sum |n_z| A.
 
@@ -289,7 +295,7 @@ class PanelMesh:
         lifting bodies), since the upward- and downward-facing panels then each cover the shadow
         once.
         """
-        return float(0.5 * np.abs(self.normals[:, 2] * self.areas).sum())
+        return self._integrals[3]
 
     # --- closure checks --------------------------------------------------------------------------
     def watertight_report(self) -> WatertightReport:

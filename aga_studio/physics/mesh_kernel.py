@@ -1,7 +1,8 @@
-"""Compiled (numba) panel geometry of :func:`aga_studio.physics.mesh.triangle_geometry`: one
-pass over the triangles, the same formulas in the same order as the numpy code it replaced
-(tests/physics/waverider_reference.py keeps that code; the two agree bit for bit), 6x faster on
-the default waverider mesh (no (F, 3) temporaries and their page faults)."""
+"""Compiled (numba) panel geometry of :mod:`aga_studio.physics.mesh`: the triangles' normals,
+centroids and areas (:func:`~aga_studio.physics.mesh.triangle_geometry`: one pass, the same
+formulas in the same order as the numpy code it replaced, which tests/physics/
+waverider_reference.py keeps; the two agree bit for bit; 6x faster on the default waverider
+mesh), and a mesh's integral quantities in one pass (PanelMesh.volume_m3 and the areas)."""
 
 from __future__ import annotations
 
@@ -45,3 +46,40 @@ def _triangle_geometry(vertices, faces, normals, centroids, areas):
 
 
 triangle_geometry_compiled = compile_cached(_SIGNATURE, _triangle_geometry)
+
+_INTEGRALS_SIGNATURE = numba.void(
+    numba.types.Array(numba.float64, 2, "C", readonly=True),  # centroids (F, 3)
+    numba.types.Array(numba.float64, 2, "C", readonly=True),  # unit normals (F, 3)
+    numba.types.Array(numba.float64, 1, "C", readonly=True),  # areas (F,)
+    numba.types.Array(numba.int8, 1, "C", readonly=True),  # region codes (F,)
+    numba.int64,  # the base's region code
+    numba.types.Array(numba.float64, 1, "C"),  # out: volume, surface, base, planform areas
+)
+
+
+def _mesh_integrals(centroids, normals, areas, region, base_code, out):
+    """Sums in blocks of 1024 panels, the blocks then summed: an error nearer numpy's pairwise
+    sums than one running sum over 10^4 panels."""
+    volume = surface = base = planform = 0.0
+    n = areas.shape[0]
+    for start in range(0, n, 1024):
+        v = s = b = p = 0.0
+        for k in range(start, min(start + 1024, n)):
+            area = areas[k]
+            flux = (centroids[k, 0] * normals[k, 0] + centroids[k, 2] * normals[k, 2]
+                    + centroids[k, 1] * normals[k, 1])
+            v += flux * area
+            s += area
+            b += area if region[k] == base_code else 0.0
+            p += abs(normals[k, 2] * area)
+        volume += v
+        surface += s
+        base += b
+        planform += p
+    out[0] = volume / 3.0
+    out[1] = surface
+    out[2] = base
+    out[3] = 0.5 * planform
+
+
+mesh_integrals_compiled = compile_cached(_INTEGRALS_SIGNATURE, _mesh_integrals)

@@ -18,7 +18,7 @@ five short loops (incidence and lookup interval; the table gathers; each panel's
 and the pressure sums; the Chapman-Rubesin factor; the friction sums): only the gathers stay
 scalar, the other loops are branch-free and vectorize (1.6x the single fused loop, whose
 data-dependent branches also mispredicted on real designs). The lookup's per-interval arrays are
-the ones the numpy path gathers from (an interleaved copy measured 7 % faster: not worth a copy).
+the numpy path's too, interleaved (IncidenceLookup.intervals: one cache line per gather, 7 %).
 
 Compilation: one explicit signature, compiled when this module is first imported (about 1.3 s)
 and cached on disk (aga_studio.physics.compiled). :func:`warm_up` runs it once (importing this
@@ -60,7 +60,7 @@ _SIGNATURE = numba.void(
     _f8_2d, _f8_2d, _f8_1d, _i1_1d, _f8_1d,  # mesh: normals, centroids, areas, region, run
     _f8_1d, _f8_1d,  # cos alpha, sin alpha
     _i1_1d, _f8_1d, _f8_1d,  # per region: method, 1 / T_wall, freestream Chapman factor
-    _f8_1d, _f8_1d, _f8_1d, _f8_1d, numba.float64, numba.float64, numba.int64,  # lookup
+    _f8_2d, numba.float64, numba.float64, numba.int64,  # lookup: (intervals, 4), s0, 1/ds, n
     numba.float64, numba.float64, numba.float64, numba.float64,  # cp_max, cp_base, T_inf, q/p
     numba.float64, numba.float64, numba.int64,  # 0.664 sqrt(mu/(rho V)), 1 - omega, power code
     numba.float64, numba.float64, numba.float64, numba.float64,  # r_ref x, z; x_front; min run
@@ -72,7 +72,7 @@ _SIGNATURE = numba.void(
 
 def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
                 region_method, region_inv_wall, region_chapman_fs,
-                cp0, cp_slope, te0, te_slope, s0, inv_ds, n_intervals,
+                intervals, s0, inv_ds, n_intervals,
                 cp_max, cp_base, t_inf, q_over_p, kf_scale, power, power_code,
                 x_ref, z_ref, x_front, min_run,
                 friction, leeward_newtonian, chapman_edge, edge_from_nose, out):
@@ -169,12 +169,12 @@ def _polar_sums(normals, centroids, areas, region, run_mesh, cos_a, sin_a,
             if friction:
                 for j in range(nb):
                     i = interval[j]
-                    cp_of[j] = cp_slope[i] * frac[j] + cp0[i]
-                    te_of[j] = te_slope[i] * frac[j] + te0[i]
+                    cp_of[j] = intervals[i, 1] * frac[j] + intervals[i, 0]
+                    te_of[j] = intervals[i, 3] * frac[j] + intervals[i, 2]
             else:
                 for j in range(nb):
                     i = interval[j]
-                    cp_of[j] = cp_slope[i] * frac[j] + cp0[i]
+                    cp_of[j] = intervals[i, 1] * frac[j] + intervals[i, 0]
             # (3) each panel's rule (T_e = T_inf where a fixed leeward C_p holds), the pressure sums
             px = 0.0
             pz = 0.0
@@ -274,8 +274,7 @@ def polar_sums(mesh: PanelMesh, tables: FlowTables, alpha: np.ndarray, options,
         np.cos(alpha), np.sin(alpha),
         np.asarray(method_of_region, dtype=np.int8), 1.0 / wall_of_region,
         np.power(fs.t / wall_of_region, power),  # C' of the "freestream" form, per region
-        lookup.cp0, lookup.cp_slope, lookup.te0, lookup.te_slope, lookup.s0, lookup.inv_ds,
-        lookup.n_intervals,
+        lookup.intervals, lookup.s0, lookup.inv_ds, lookup.n_intervals,
         tables.cp_max, (options.base_pressure_ratio - 1.0) * fs.p / fs.q, fs.t, fs.q / fs.p,
         0.664 * math.sqrt(fs.mu / (fs.rho * fs.velocity)), power, _power_code(power),
         moment_reference_m[0], moment_reference_m[2], x_front, options.min_running_length_m,
@@ -295,7 +294,7 @@ def warm_up() -> float:
     codes = np.zeros(5, dtype=np.int8)
     out = np.empty((1, len(SUM_COLUMNS)))
     _polar_sums_compiled(normal, normal, one, np.zeros(1, dtype=np.int8), one, one, 0.0 * one,
-                         codes, np.ones(5), np.ones(5), one, one, one, one, -1.0, 1.0, 1,
+                         codes, np.ones(5), np.ones(5), np.ones((1, 4)), -1.0, 1.0, 1,
                          2.0, 0.0, 1.0, 1.0, 1.0, 0.25, _POWER_QUARTER, 0.0, 0.0, 0.0, 1e-3,
                          True, False, True, True, out)
     return time.perf_counter() - t0

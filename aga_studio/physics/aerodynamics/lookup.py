@@ -52,10 +52,12 @@ class IncidenceLookup:
         self.inv_ds = 1.0 / ds
         self.n_intervals = s.size - 1
         self.s_detachment = s_det
-        self.cp0 = left_cp
-        self.cp_slope = right_cp - left_cp
-        self.te0 = left_te
-        self.te_slope = right_te - left_te
+        # per interval, side by side (C_p left value, C_p slope, T_e left value, T_e slope):
+        # the compiled kernel's gather reads one cache line per panel-angle, not four
+        self.intervals = np.column_stack([left_cp, right_cp - left_cp, left_te,
+                                          right_te - left_te])
+        self.intervals.flags.writeable = False
+        self.cp0, self.cp_slope, self.te0, self.te_slope = self.intervals.T
 
     def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(C_p, T_e) at s = sin(theta), any shape, |s| <= 1."""
