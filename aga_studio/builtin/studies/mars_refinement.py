@@ -48,7 +48,7 @@ from aga_studio.physics.flyby import (
     planar_bending_rad,
 )
 from aga_studio.trajectory.aga import AgaScenario, aga_problem, glide_guess
-from aga_studio.trajectory.ocp import TrajectorySolution
+from aga_studio.trajectory.ocp import TrajectoryGuess, TrajectorySolution
 from aga_studio.trajectory.verify import verify
 
 BUILTIN_PREFIX = "builtin:"
@@ -269,7 +269,11 @@ class MarsRefinementStudy(Study):
         nodes = getattr(optimizer.params, "nodes", None)
         if p.node_doubling_check and isinstance(nodes, int):
             finer = type(optimizer)(optimizer.params.model_copy(update={"nodes": 2 * nodes}))
-            doubled = checked_solution(plugin_name, problem, finer.solve(problem, guess))
+            # from the coarse solution, as a mesh refinement starts (the glide guess cost IPOPT
+            # some 100 s per vehicle on 202 nodes): the check is of where the finer grid's optimum
+            # lies, not of how the solver gets there
+            coarse = TrajectoryGuess(solution.time_s, solution.states, solution.controls)
+            doubled = checked_solution(plugin_name, problem, finer.solve(problem, coarse))
             v_doubled = self._outcome(scenario, doubled)["v_s_plus_m_s"]
             row.update(v_s_plus_doubled_nodes_m_s=v_doubled,
                        node_doubling_change=abs(v_doubled / row["v_s_plus_m_s"] - 1.0))
