@@ -13,7 +13,7 @@ import threadpoolctl
 
 from aga_studio import load_plugin
 from aga_studio.api import compose, design_evaluator
-from aga_studio.builtin.evaluation import AltitudeTableGrid
+from aga_studio.builtin.evaluation import AltitudeTableGrid, guided_chunks
 from conftest import run_cli
 
 SOLN1 = {"length_m": 20.0, "width_m": 4.1509, "theta_deg": 5.0, "delta_deg": 6.0, "m": 0.5,
@@ -222,3 +222,15 @@ def test_table2_solutions_reproduce_the_paper(workdir):
     assert table.l_over_d_max.is_monotonic_decreasing  # 3.56 > 2.95 > 2.33 in the paper
 
 
+
+
+@pytest.mark.parametrize("count, workers", [(0, 2), (1, 2), (7, 3), (50, 2), (1000, 2)])
+def test_guided_chunks_cover_a_batch_once_in_order_and_end_with_single_designs(count, workers):
+    chunks = guided_chunks(count, workers)
+    assert [i for start, stop in chunks for i in range(start, stop)] == list(range(count))
+    sizes = [stop - start for start, stop in chunks]
+    assert sizes == sorted(sizes, reverse=True) and all(size >= 1 for size in sizes)
+    if count >= 4 * workers:  # a batch's last designs go one at a time, to every worker
+        assert sizes[-workers:] == [1] * workers
+    if count == 50:  # the benchmark's batch: 12 messages instead of 17 fixed chunks of 3
+        assert len(chunks) == 12 and sizes[0] == 13

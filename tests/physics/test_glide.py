@@ -13,6 +13,10 @@ from scipy.integrate import solve_ivp
 
 from aga_studio.physics.flyby import gravity_assist, heliocentric_speed_m_s
 from aga_studio.physics.glide import (
+    _GL8_INTEGRAL,
+    _GL8_W,
+    _GL8_X,
+    _horner,
     constant_lift_to_drag_polar,
     equilibrium_glide,
     quadratic_polar,
@@ -194,3 +198,15 @@ def test_bad_inputs():
         glide((0.5, 0.0, 0.01), mass=-1.0)
     with pytest.raises(ValueError):
         glide((0.5, 0.0, 0.01), cl_max=0.0)
+
+
+def test_exit_search_interpolant_integrates_polynomials_to_degree_7_exactly():
+    # the glide's exit search integrates the rates' interpolant at 8 Gauss-Legendre nodes: exact
+    # for polynomials of degree <= 7 (analytic integrals), and at tau = 1 the 8-point rule itself
+    for degree in range(8):
+        coefficients = _GL8_X**degree @ _GL8_INTEGRAL  # power series in x = 2 tau - 1
+        for tau in (0.0, 0.17, 0.5, 0.93, 1.0):
+            x = 2.0 * tau - 1.0
+            got = _horner(coefficients.tolist(), x) - _horner(coefficients.tolist(), -1.0)
+            assert got == pytest.approx(tau ** (degree + 1) / (degree + 1), rel=1e-13, abs=1e-15)
+    np.testing.assert_allclose(_GL8_INTEGRAL.sum(axis=1), _GL8_W, rtol=0, atol=2e-15)

@@ -208,3 +208,61 @@ def test_vectorized_over_speed_and_density():
     without = ht.stagnation_heating(rho, v, 0.2, emissivity=EMISSIVITY, wall_cp_j_kg_k=CP_UHTC,
                                     radiative=None)
     assert np.all(without.q_rad_w_cm2 == 0.0)
+
+
+def _numpy_wall_temperature(q_cold_w_cm2, h_r, emissivity, cp, q_fixed_w_cm2=0.0, tol=1e-6):
+    """The vectorized numpy Newton that heating_kernel compiles, step for step (the oracle)."""
+    q_c = np.asarray(q_cold_w_cm2, dtype=float) * 1e4
+    q_f = np.asarray(q_fixed_w_cm2, dtype=float) * 1e4
+    eps_sigma = np.asarray(emissivity, dtype=float) * ht.STEFAN_BOLTZMANN_W_M2_K4
+    slope = q_c * cp / np.asarray(h_r, dtype=float)
+    q_total, eps_sigma, slope = np.broadcast_arrays(q_c + q_f, eps_sigma, slope)
+    t = np.sqrt(np.sqrt(q_total / eps_sigma))
+    for _ in range(100):
+        t_sq = t * t
+        residual = eps_sigma * t_sq * t_sq + slope * t - q_total
+        derivative = 4.0 * eps_sigma * t_sq * t + slope
+        with np.errstate(invalid="ignore", divide="ignore"):
+            step = np.where(derivative > 0.0, residual / derivative, 0.0)
+        t = t - step
+        if np.all(np.abs(step) < tol):
+            return t
+    raise AssertionError("the oracle did not converge")
+
+
+def test_compiled_wall_temperature_is_the_numpy_newton_bit_for_bit():
+    # the same operations in the same order: identical results, broadcasting as numpy does
+    rng = np.random.default_rng(7)
+    q = rng.uniform(0.0, 5000.0, (4, 300))
+    h_r = rng.uniform(2e6, 8e7, (1, 300))
+    q_fixed = rng.uniform(0.0, 500.0, (4, 1))
+    emissivity = np.array([[0.7], [0.8], [0.85], [0.9]])
+    got = ht.radiative_equilibrium_wall_temperature_k(q, h_r, emissivity, CP_UHTC, q_fixed)
+    assert got.shape == (4, 300)
+    np.testing.assert_array_equal(got, _numpy_wall_temperature(q, h_r, emissivity, CP_UHTC,
+                                                               q_fixed))
+    scalar = ht.radiative_equilibrium_wall_temperature_k(1500.0, 4e7, EMISSIVITY, CP_UHTC)
+    assert scalar.shape == () and scalar == _numpy_wall_temperature(1500.0, 4e7, EMISSIVITY,
+                                                                    CP_UHTC)
+    # a NaN flux stays NaN (the derivative test fails, its step is 0), as in numpy
+    nan = ht.radiative_equilibrium_wall_temperature_k(np.array([np.nan, 100.0]), 4e7,
+                                                      EMISSIVITY, CP_UHTC)
+    assert math.isnan(nan[0]) and nan[1] == _numpy_wall_temperature(100.0, 4e7, EMISSIVITY,
+                                                                    CP_UHTC)
+
+
+def test_leading_edge_from_one_sine_equals_its_two_correlations():
+    # Eq. 8 from one sin/cos of the sweep against Eq. 9 and Eq. 10 (at t = 90 deg - L) evaluated
+    # separately: equal to round-off (sin(90 deg - L) and cos L differ in the last bit)
+    rho, v, r, alpha = 2.0e-3, 7200.0, 0.05, math.radians(4.0)
+    sweep = np.radians(np.linspace(0.0, 90.0, 37))
+    x = np.linspace(0.2, 18.0, 37)
+    h_w = 1.5e6
+    h_aw = ht.adiabatic_wall_enthalpy_j_kg(v, sweep)
+    q_cyl = ht.swept_cylinder_w_cm2(rho, v, r, sweep, h_w)
+    q_fp = ht.flat_plate_laminar_w_cm2(rho, v, x, 0.5 * np.pi - sweep, h_w, h_aw)
+    expected = np.sqrt(q_cyl**2 + (q_fp * np.sin(sweep)) ** 2) * math.cos(alpha)
+    got = ht.leading_edge_w_cm2(rho, v, r, sweep, x, alpha, wall_enthalpy_j_kg=h_w)
+    np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-13 * expected.max())
+    with pytest.raises(ValueError, match=r"sweep must be in \[0, pi/2\]"):
+        ht.leading_edge_w_cm2(rho, v, r, np.array([0.1, -0.2]), 1.0)
