@@ -40,9 +40,8 @@ from aga_studio.physics.flyby import half_deflection_rad, heliocentric_speed_m_s
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(4)
 _GL_X = 0.5 * (_GL_X + 1.0)
 _GL_W = 0.5 * _GL_W
-_GL8_X, _GL8_W = np.polynomial.legendre.leggauss(8)
-_GL8_X = 0.5 * (_GL8_X + 1.0)
-_GL8_W = 0.5 * _GL8_W
+# ... and the 8 nodes on [0, 1] of the exit search's interpolant (_GL8_INTEGRAL integrates it)
+_GL8_X = 0.5 * (np.polynomial.legendre.leggauss(8)[0] + 1.0)
 
 
 def _gauss_legendre_integrals(n: int) -> np.ndarray:

@@ -14,7 +14,6 @@ from scipy.integrate import solve_ivp
 from aga_studio.physics.flyby import gravity_assist, heliocentric_speed_m_s
 from aga_studio.physics.glide import (
     _GL8_INTEGRAL,
-    _GL8_W,
     _GL8_X,
     _horner,
     constant_lift_to_drag_polar,
@@ -209,4 +208,5 @@ def test_exit_search_interpolant_integrates_polynomials_to_degree_7_exactly():
             x = 2.0 * tau - 1.0
             got = _horner(coefficients.tolist(), x) - _horner(coefficients.tolist(), -1.0)
             assert got == pytest.approx(tau ** (degree + 1) / (degree + 1), rel=1e-13, abs=1e-15)
-    np.testing.assert_allclose(_GL8_INTEGRAL.sum(axis=1), _GL8_W, rtol=0, atol=2e-15)
+    weights_on_0_1 = 0.5 * np.polynomial.legendre.leggauss(8)[1]
+    np.testing.assert_allclose(_GL8_INTEGRAL.sum(axis=1), weights_on_0_1, rtol=0, atol=2e-15)
