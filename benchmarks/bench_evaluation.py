@@ -1,14 +1,15 @@
 """Speed of the coupled design evaluation: one design with warm gas tables, and batches on 2
 worker processes against one.
 
-    python benchmarks/bench_evaluation.py [--designs 200] [--batch 50] [--batches 20] [--rounds 3]
+    python benchmarks/bench_evaluation.py [--designs 200] [--batch 50] [--batches 20] [--rounds 5]
 
 Prints the median time of one evaluation over random feasible designs of the paper's design
 space (target <= 3 ms on one core), the ratio against a naive evaluation of the same designs (a
 Python loop over the polar's angles, one angle at a time, with the numpy panel path, in the same
 process), and the rates of `--batches` batches of `--batch` designs on 1 and on 2 processes
 (one persistent pool, as a study uses it), measured in alternation `--rounds` times, with the
-median ratio (target >= 1.8x).
+median ratio (target >= 1.8x). Alongside, the machine's own ceiling: the same batches split in
+two halves, each evaluated in one worker in a single task (two messages in all, no balancing).
 """
 
 from __future__ import annotations
@@ -37,12 +38,19 @@ def random_designs(rng, count):
     return [{k: float(rng.uniform(*b)) for k, b in BOUNDS.items()} for _ in range(count)]
 
 
+def evaluate_serially(evaluator, batches):
+    """A worker's task for the ceiling: its batches one design after another."""
+    for batch in batches:
+        for design in batch:
+            evaluator.evaluate(design)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--designs", type=int, default=200)
     parser.add_argument("--batch", type=int, default=50)
     parser.add_argument("--batches", type=int, default=20)
-    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
     cache = tempfile.mkdtemp(prefix="aga-bench-")
     run = compose("mars_design", [f"run.cache_dir={cache}", "run.progress=false"])
@@ -86,23 +94,29 @@ def main() -> None:
                for seed in range(1, args.batches + 1)]
     # the rates of 1 and 2 processes measured in alternation, --rounds times: the ratio of each
     # round, and their median (a single pair moves by several % with the machine's background)
-    rates: dict[int, list[float]] = {1: [], 2: []}
+    halves = [batches[: len(batches) // 2], batches[len(batches) // 2 :]]
+    rates: dict[str, list[float]] = {"1 process": [], "2 workers": [], "2 halves": []}
     for workers in (1, 2):
         evaluator.evaluate_many(batches[0], workers=workers)  # warm; the pool starts once per run
     for _ in range(args.rounds):
-        for workers in (1, 2):
+        for name in rates:
             t0 = time.perf_counter()
-            for batch in batches:
-                evaluator.evaluate_many(batch, workers=workers)
-            rates[workers].append(args.batch * len(batches) / (time.perf_counter() - t0))
+            if name == "2 halves":
+                evaluator.run_tasks(evaluate_serially, halves, workers=2)
+            else:
+                for batch in batches:
+                    evaluator.evaluate_many(batch, workers=1 if name == "1 process" else 2)
+            rates[name].append(args.batch * len(batches) / (time.perf_counter() - t0))
     evaluator.close()
-    ratios = [two / one for one, two in zip(rates[1], rates[2], strict=True)]
-    for workers in (1, 2):
-        print(f"{len(batches)} batches of {args.batch} designs on {workers} process(es): "
-              f"{' '.join(f'{rate:.0f}' for rate in rates[workers])} designs/s")
+    for name, values in rates.items():
+        print(f"{len(batches)} batches of {args.batch} designs, {name}: "
+              f"{' '.join(f'{rate:.0f}' for rate in values)} designs/s")
+    ratios = [two / one for one, two in zip(rates["1 process"], rates["2 workers"], strict=True)]
+    ceiling = [two / one for one, two in zip(rates["1 process"], rates["2 halves"], strict=True)]
     print(f"2 workers / 1 process: {' '.join(f'{r:.2f}' for r in ratios)}x; median "
           f"{float(np.median(ratios)):.2f}x (target >= 1.8x)")
-
+    print(f"2 halves / 1 process (the machine's ceiling): "
+          f"{' '.join(f'{r:.2f}' for r in ceiling)}x; median {float(np.median(ceiling)):.2f}x")
 
 if __name__ == "__main__":
     main()

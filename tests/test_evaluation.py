@@ -13,7 +13,7 @@ import threadpoolctl
 
 from aga_studio import load_plugin
 from aga_studio.api import compose, design_evaluator
-from aga_studio.builtin.evaluation import AltitudeTableGrid, guided_chunks
+from aga_studio.builtin.evaluation import AltitudeTableGrid, BatchQueue
 from conftest import run_cli
 
 SOLN1 = {"length_m": 20.0, "width_m": 4.1509, "theta_deg": 5.0, "delta_deg": 6.0, "m": 0.5,
@@ -224,13 +224,28 @@ def test_table2_solutions_reproduce_the_paper(workdir):
 
 
 
-@pytest.mark.parametrize("count, workers", [(0, 2), (1, 2), (7, 3), (50, 2), (1000, 2)])
-def test_guided_chunks_cover_a_batch_once_in_order_and_end_with_single_designs(count, workers):
-    chunks = guided_chunks(count, workers)
-    assert [i for start, stop in chunks for i in range(start, stop)] == list(range(count))
-    sizes = [stop - start for start, stop in chunks]
-    assert sizes == sorted(sizes, reverse=True) and all(size >= 1 for size in sizes)
-    if count >= 4 * workers:  # a batch's last designs go one at a time, to every worker
-        assert sizes[-workers:] == [1] * workers
-    if count == 50:  # the benchmark's batch: 12 messages instead of 17 fixed chunks of 3
-        assert len(chunks) == 12 and sizes[0] == 13
+def test_batch_queue_hands_out_each_index_once_and_nothing_of_a_stopped_batch():
+    queue = BatchQueue(multiprocessing.get_context("fork"))
+    first = queue.start()
+    taken = [queue.take(first, 5, 0)] + [queue.take(first, 5, 1) for _ in range(5)]
+    assert taken == [0, 1, 2, 3, 4, None] and queue.finished() == 5
+    second = queue.start()  # a new batch starts from index 0, nothing finished
+    assert second != first and queue.finished() == 0
+    assert queue.take(first, 5, 1) is None and queue.finished() == 0  # the old batch's worker
+    assert queue.take(second, 5, 0) == 0
+    queue.stop()
+    assert queue.take(second, 5, 1) is None and queue.finished() == 0
+
+
+def test_workers_report_progress_and_a_workers_error_reaches_the_caller(evaluator):
+    """Progress counts every design once; a design that raises in a worker (not a mapping:
+    a caller's bug, not an infeasible design) raises here, and the pool serves the next batch."""
+    designs = [{**SOLN1, "delta_deg": d} for d in np.linspace(6.0, 9.0, 7)]
+    with copy.copy(evaluator) as own:
+        counts: list[int] = []
+        rows = own.evaluate_many(designs, workers=2, progress=counts.append)
+        assert sum(counts) == len(designs) and all(count >= 1 for count in counts)
+        assert rows == [own.evaluate(design)[0] for design in designs]
+        with pytest.raises(TypeError, match="subscriptable"):
+            own.evaluate_many(designs[:3] + [None] + designs[3:], workers=2)
+        assert own.evaluate_many(designs[::-1], workers=2) == rows[::-1]

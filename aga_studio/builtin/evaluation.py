@@ -29,7 +29,7 @@ import multiprocessing
 import os
 import weakref
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_EXCEPTION, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -257,7 +257,8 @@ class DesignEvaluator:
         kinds = ("geometry", "aerodynamics", "heating", "dynamics", "atmosphere")
         self.labels = {kind: f"{kind} plugin" for kind in kinds} | dict(labels or {})
         self.start_method = start_method
-        self._workers: tuple[tuple[int, str], ProcessPoolExecutor, weakref.finalize] | None = None
+        self._workers: tuple[tuple[int, str], ProcessPoolExecutor, BatchQueue,
+                             weakref.finalize] | None = None
 
     def shape(self, design: Mapping[str, float]) -> Shape:
         """The checked shape of a design (DesignOutOfDomain, PluginOutputError)."""
@@ -418,7 +419,8 @@ class DesignEvaluator:
     def evaluate_many(self, designs: Sequence[Mapping[str, float]], workers: int = 1,
                       progress: Callable[[int], None] | None = None) -> list[dict[str, Any]]:
         """Rows for many designs, in order; `workers` > 1 uses that many processes, one pool for
-        the evaluator's life (started on first use, ended by close())."""
+        the evaluator's life (started on first use, ended by close()). `progress(k)` is told
+        of every k designs finished."""
         if workers <= 1 or len(designs) < 2:
             rows = []
             for design in designs:
@@ -426,16 +428,30 @@ class DesignEvaluator:
                 if progress is not None:
                     progress(1)
             return rows
-        pool = self._pool(workers)
-        futures = [pool.submit(_evaluate_chunk_in_worker, designs[start:stop])
-                   for start, stop in guided_chunks(len(designs), workers)]
-        rows = []
-        for future in futures:
-            chunk_rows = future.result()
-            rows.extend(chunk_rows)
-            if progress is not None:
-                progress(len(chunk_rows))
-        return rows
+        pool, queue = self._pool(workers)
+        # every worker gets the whole batch and takes its designs one at a time from the shared
+        # queue: one message each way per worker, and no worker idles while another has more
+        # than one design left (chunks sent as messages cost the parent ~0.2 ms of CPU each,
+        # on the workers' cores)
+        batch, reported = queue.start(), 0
+        try:
+            futures = [pool.submit(_evaluate_batch_in_worker, batch, designs)
+                       for _ in range(workers)]
+            pending: set[Future[list[tuple[int, dict[str, Any]]]]] = set(futures)
+            while pending:
+                done, pending = wait(pending, timeout=None if progress is None else 0.25,
+                                     return_when=FIRST_EXCEPTION)
+                for future in done:
+                    future.result()  # a worker's error, raised now: the batch stops below
+                if progress is not None and (finished := queue.finished()) > reported:
+                    progress(finished - reported)
+                    reported = finished
+        finally:
+            queue.stop()  # a worker still in a failed batch takes no more of its designs
+        by_index = dict(pair for future in futures for pair in future.result())
+        if progress is not None and len(designs) > reported:
+            progress(len(designs) - reported)
+        return [by_index[index] for index in range(len(designs))]
 
     def run_tasks(self, task: Callable[[DesignEvaluator, Any], Any], items: Sequence[Any],
                   workers: int = 1) -> list[Any]:
@@ -444,25 +460,27 @@ class DesignEvaluator:
         `workers` > 1. `task` must pickle (a module-level function)."""
         if workers <= 1 or len(items) < 2:
             return [task(self, item) for item in items]
-        return list(self._pool(workers).map(_run_task_in_worker, [(task, item) for item in items]))
+        pool, _ = self._pool(workers)
+        return list(pool.map(_run_task_in_worker, [(task, item) for item in items]))
 
-    def _pool(self, workers: int) -> ProcessPoolExecutor:
-        """The persistent pool of `workers` processes (a different count or start method
-        replaces it), started after the shared state is built here."""
+    def _pool(self, workers: int) -> tuple[ProcessPoolExecutor, BatchQueue]:
+        """The persistent pool of `workers` processes and the queue they share (a different
+        count or start method replaces them), started after the shared state is built here."""
         key = (workers, self.start_method)
         if self._workers is not None and self._workers[0] != key:
             self.close()
         if self._workers is None:
             self.prepare()
-            pool = worker_pool(self, workers)
+            queue = BatchQueue(multiprocessing.get_context(self.start_method))
+            pool = worker_pool(self, workers, queue)
             # the pool ends with the evaluator, also when a caller forgets close()
-            self._workers = (key, pool, weakref.finalize(self, _shut_down, pool))
-        return self._workers[1]
+            self._workers = (key, pool, queue, weakref.finalize(self, _shut_down, pool))
+        return self._workers[1], self._workers[2]
 
     def close(self) -> None:
         """End the worker pool, if any, and wait until its processes are gone."""
         if self._workers is not None:
-            _, _, finalizer = self._workers
+            finalizer = self._workers[-1]
             self._workers = None
             finalizer()
 
@@ -482,41 +500,78 @@ def _shut_down(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True, cancel_futures=True)
 
 
-def worker_pool(evaluator: DesignEvaluator, workers: int) -> ProcessPoolExecutor:
-    """A pool of worker processes, each with its copy of the evaluator, started with the
-    evaluator's multiprocessing start method (run.start_method)."""
+def worker_pool(evaluator: DesignEvaluator, workers: int, queue: BatchQueue
+                ) -> ProcessPoolExecutor:
+    """A pool of worker processes, each with its copy of the evaluator and the shared batch
+    queue, started with the evaluator's multiprocessing start method (run.start_method)."""
     context = multiprocessing.get_context(evaluator.start_method)
     return ProcessPoolExecutor(workers, mp_context=context, initializer=_set_worker,
-                               initargs=(evaluator, os.getpid()))
+                               initargs=(evaluator, queue, os.getpid()))
+
+
+class BatchQueue:
+    """The indices of the current batch, handed out one at a time to whichever worker asks
+    next, in shared memory (three integers under a lock): the batch's number, the next index,
+    and how many designs are finished. A worker that holds another batch's number (one that
+    failed or was interrupted) gets nothing."""
+
+    def __init__(self, context: Any):
+        self._lock = context.Lock()
+        self._cells = context.RawArray("q", 3)  # batch number, next index, finished
+        self._batches = 0
+
+    def start(self) -> int:
+        """Open the next batch; its number, for the workers."""
+        self._batches += 1
+        with self._lock:
+            self._cells[0], self._cells[1], self._cells[2] = self._batches, 0, 0
+        return self._batches
+
+    def stop(self) -> None:
+        with self._lock:
+            self._cells[0] = 0
+
+    def finished(self) -> int:
+        with self._lock:
+            return int(self._cells[2])
+
+    def take(self, batch: int, count: int, finished: int) -> int | None:
+        """Count `finished` more designs of `batch` done, and take its next index (None when
+        the batch is all taken, or over)."""
+        with self._lock:
+            if self._cells[0] != batch:
+                return None
+            self._cells[2] += finished
+            index = int(self._cells[1])
+            if index >= count:
+                return None
+            self._cells[1] = index + 1
+            return index
 
 
 _WORKER_EVALUATOR: DesignEvaluator | None = None
+_WORKER_QUEUE: BatchQueue | None = None
 
 
-def _set_worker(evaluator: DesignEvaluator, parent_pid: int) -> None:
-    global _WORKER_EVALUATOR
+def _set_worker(evaluator: DesignEvaluator, queue: BatchQueue, parent_pid: int) -> None:
+    global _WORKER_EVALUATOR, _WORKER_QUEUE
     exit_with_parent(parent_pid)  # a killed run must not leave workers holding its pipes
     if evaluator.start_method != "fork":
         evaluator.prepare()  # a spawned worker starts from the pickle, without the lookups
-    _WORKER_EVALUATOR = evaluator
+    _WORKER_EVALUATOR, _WORKER_QUEUE = evaluator, queue
 
 
-def guided_chunks(count: int, workers: int) -> list[tuple[int, int]]:
-    """(start, stop) of consecutive chunks of `count` items for `workers` processes, each
-    ceil(remaining / (2 workers)) long: large chunks first (few messages), single items at the
-    end, so that no worker idles long while another finishes a batch (fixed chunks of 3 left
-    6 % of a 50-design batch's time on the table; these 12 chunks ~1 %)."""
-    chunks, start = [], 0
-    while start < count:
-        stop = start + max(1, math.ceil((count - start) / (2 * workers)))
-        chunks.append((start, stop))
-        start = stop
-    return chunks
-
-
-def _evaluate_chunk_in_worker(designs: Sequence[Mapping[str, float]]) -> list[dict[str, Any]]:
-    assert _WORKER_EVALUATOR is not None, "worker used before its initializer ran"
-    return [_WORKER_EVALUATOR.evaluate(design)[0] for design in designs]
+def _evaluate_batch_in_worker(batch: int, designs: Sequence[Mapping[str, float]]
+                              ) -> list[tuple[int, dict[str, Any]]]:
+    """(index, row) of the designs of `batch` this worker took from the queue."""
+    assert _WORKER_EVALUATOR is not None and _WORKER_QUEUE is not None, \
+        "worker used before its initializer ran"
+    rows: list[tuple[int, dict[str, Any]]] = []
+    index = _WORKER_QUEUE.take(batch, len(designs), 0)
+    while index is not None:
+        rows.append((index, _WORKER_EVALUATOR.evaluate(designs[index])[0]))
+        index = _WORKER_QUEUE.take(batch, len(designs), 1)
+    return rows
 
 
 def _run_task_in_worker(task_and_item: tuple[Callable[[DesignEvaluator, Any], Any], Any]) -> Any:
