@@ -32,7 +32,7 @@ from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_EXCEPTION, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, NamedTuple
 
 import numpy as np
 import threadpoolctl
@@ -257,8 +257,7 @@ class DesignEvaluator:
         kinds = ("geometry", "aerodynamics", "heating", "dynamics", "atmosphere")
         self.labels = {kind: f"{kind} plugin" for kind in kinds} | dict(labels or {})
         self.start_method = start_method
-        self._workers: tuple[tuple[int, str], ProcessPoolExecutor, BatchQueue,
-                             weakref.finalize] | None = None
+        self._workers: _Workers | None = None
 
     def shape(self, design: Mapping[str, float]) -> Shape:
         """The checked shape of a design (DesignOutOfDomain, PluginOutputError)."""
@@ -467,20 +466,20 @@ class DesignEvaluator:
         """The persistent pool of `workers` processes and the queue they share (a different
         count or start method replaces them), started after the shared state is built here."""
         key = (workers, self.start_method)
-        if self._workers is not None and self._workers[0] != key:
+        if self._workers is not None and self._workers.key != key:
             self.close()
         if self._workers is None:
             self.prepare()
             queue = BatchQueue(multiprocessing.get_context(self.start_method))
             pool = worker_pool(self, workers, queue)
             # the pool ends with the evaluator, also when a caller forgets close()
-            self._workers = (key, pool, queue, weakref.finalize(self, _shut_down, pool))
-        return self._workers[1], self._workers[2]
+            self._workers = _Workers(key, pool, queue, weakref.finalize(self, _shut_down, pool))
+        return self._workers.pool, self._workers.queue
 
     def close(self) -> None:
         """End the worker pool, if any, and wait until its processes are gone."""
         if self._workers is not None:
-            finalizer = self._workers[-1]
+            finalizer = self._workers.finalizer
             self._workers = None
             finalizer()
 
@@ -494,6 +493,15 @@ class DesignEvaluator:
         state = self.__dict__.copy()
         state["_workers"] = None  # a worker's copy has no pool of its own
         return state
+
+
+class _Workers(NamedTuple):
+    """An evaluator's pool: what it was started for, its processes, their shared queue, and
+    the finalizer that ends them."""
+    key: tuple[int, str]  # (workers, start method)
+    pool: ProcessPoolExecutor
+    queue: BatchQueue
+    finalizer: weakref.finalize
 
 
 def _shut_down(pool: ProcessPoolExecutor) -> None:
