@@ -15,9 +15,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from aga_studio.builtin.evaluation import DesignEvaluator, EvaluationParams, build_evaluator
 from aga_studio.builtin.thermal import VehicleThermal, check_trajectory_columns, polar_span_m
@@ -25,6 +25,9 @@ from aga_studio.composition import preflight
 from aga_studio.errors import UserInputError
 from aga_studio.runner import RunContext
 from aga_studio.spec import ValidatedRun
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 
 def compose(study: str, overrides: Sequence[str] = ()) -> ValidatedRun:

@@ -28,10 +28,9 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import ValidationError
 
 from aga_studio.composition import compose_config
@@ -51,6 +50,9 @@ from aga_studio.store import (
     stored_content_sha256,
     table_provenance,
 )
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 #: the kind of the rows that verify the run itself (status, hashes, overrides), not a result
 INTEGRITY = "integrity"

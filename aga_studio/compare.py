@@ -23,10 +23,9 @@ import fnmatch
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 import pyarrow.parquet as pq
 
 from aga_studio.errors import UserInputError
@@ -35,6 +34,9 @@ from aga_studio.rundir import is_locked
 from aga_studio.spec import validate_tolerances
 from aga_studio.store import PROVENANCE_FILE, file_sha256, read_provenance
 from aga_studio.tolerances import ColumnTolerance
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 #: the tolerance of a column nobody declares one for: relative 1e-9
 DEFAULT_TOLERANCE = ColumnTolerance.model_validate({})
@@ -111,6 +113,8 @@ def _fmt(value: Any) -> str:
 
 
 def _numeric(series: pd.Series) -> bool:
+    import pandas as pd
+
     return pd.api.types.is_numeric_dtype(series) and not pd.api.types.is_bool_dtype(series)
 
 
@@ -146,6 +150,8 @@ def _is_nan(value: Any) -> bool:
 
 def compare_table(stage: str, table: str, ours: Path, base: Path,
                   tolerances: Mapping[str, ColumnTolerance]) -> list[CompareRow]:
+    import pandas as pd
+
     where = _location(stage, table)
     a, b = pd.read_parquet(ours), pd.read_parquet(base)
     schema_a, schema_b = pq.read_schema(ours), pq.read_schema(base)

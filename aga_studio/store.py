@@ -17,14 +17,13 @@ import secrets
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
-import pyarrow as pa
-import pyarrow.compute as pc
-import pyarrow.parquet as pq
+from typing import TYPE_CHECKING, Any
 
 from aga_studio.errors import DISK_ERRNOS, UserInputError, did_you_mean
+
+if TYPE_CHECKING:  # pandas and pyarrow are imported by the functions on tables (~0.5 s)
+    import pandas as pd
+    import pyarrow as pa
 
 PROVENANCE_KEY = b"aga_studio.provenance"
 CONTENT_KEY = b"aga_studio.content_sha256"
@@ -161,6 +160,9 @@ def write_end_record(path: Path, data: Mapping[str, Any]) -> None:
 def write_table(path: Path, table: pd.DataFrame, provenance: Mapping[str, Any],
                 units: Mapping[str, str] | None = None) -> Path:
     """Write `table` to `path` as Parquet with per-column units and the run's provenance."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
     units = dict(units or {})
     unknown = sorted(set(units) - set(table.columns))
     if unknown:
@@ -184,6 +186,9 @@ def write_table(path: Path, table: pd.DataFrame, provenance: Mapping[str, Any],
 def content_sha256(table: pa.Table) -> str:
     """sha256 of a table's content: each column's name, type, nulls and values, independent of
     its metadata and of how Parquet encodes and chunks it (the same as written and read back)."""
+    import pyarrow as pa
+    import pyarrow.compute as pc
+
     digest = hashlib.sha256()
     for field, column in zip(table.schema, table.columns, strict=True):
         digest.update(f"{field.name}\0{field.type}\0{len(column)}\0".encode())
@@ -201,12 +206,16 @@ def content_sha256(table: pa.Table) -> str:
 def stored_content_sha256(path: Path) -> str | None:
     """The content sha256 a table's schema metadata holds (None: written by an older
     aga-studio, or stripped)."""
+    import pyarrow.parquet as pq
+
     value = (pq.read_schema(path).metadata or {}).get(CONTENT_KEY)
     return value.decode() if value is not None else None
 
 
 def read_content_sha256(path: Path) -> str:
     """The sha256 of a table file's content, recomputed from the values read back."""
+    import pyarrow.parquet as pq
+
     return content_sha256(pq.read_table(path))
 
 
@@ -226,15 +235,21 @@ def file_sha256(path: Path) -> str:
 
 
 def read_table(path: Path) -> pd.DataFrame:
+    import pandas as pd
+
     return pd.read_parquet(path)
 
 
 def table_units(path: Path) -> dict[str, str]:
+    import pyarrow.parquet as pq
+
     schema = pq.read_schema(path)
     return {f.name: (f.metadata or {}).get(b"unit", b"").decode() for f in schema}
 
 
 def table_provenance(path: Path) -> dict[str, Any]:
+    import pyarrow.parquet as pq
+
     metadata = pq.read_schema(path).metadata or {}
     if PROVENANCE_KEY not in metadata:
         raise UserInputError(f"{path}: not an aga-studio table (no provenance in its metadata)")
@@ -316,6 +331,8 @@ def gather(sweep_dir: Path, table: str, include_incomplete: bool = False) -> pd.
     Jobs whose provenance is not `complete` (failed, still running, killed) are left out unless
     include_incomplete; ``frame.attrs["jobs"]`` lists the jobs the table holds and
     ``frame.attrs["left_out"]`` the others with their status (and reason)."""
+    import pandas as pd
+
     frames, jobs, left_out = [], [], {}
     for run_dir in job_dirs(sweep_dir):
         try:

@@ -6,16 +6,10 @@ import io
 from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import PolyCollection  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
-
-from aga_studio.physics.mesh import REGIONS, PanelMesh  # noqa: E402
-from aga_studio.store import atomic_write_bytes  # noqa: E402
+from aga_studio.physics.mesh import REGIONS, PanelMesh
+from aga_studio.store import atomic_write_bytes
 
 REGION_COLORS = {"nose": "#d62728", "leading_edge": "#ff7f0e", "lower": "#1f77b4",
                  "upper": "#aec7e8", "base": "#7f7f7f"}
@@ -27,11 +21,25 @@ VIEWS = (("planform (from above)", 0, 1, 2, 1.0),
 AXIS_NAMES = ("x, m", "y, m", "z, m")
 
 
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (files, no screen), imported by the code that draws:
+    its import costs ~0.5 s, which a listing, a config error or a figure-less run should not pay.
+    Every figure of the project gets pyplot here, so that none can start another backend."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def _draw_view(ax, mesh: PanelMesh, h: int, v: int, depth: int, sign: float) -> None:
     assert mesh.region is not None  # set on construction
     triangles = mesh.vertices[mesh.faces]  # (F, 3, 3)
     order = np.argsort(sign * triangles[:, :, depth].mean(axis=1))  # painter: far first
     colors = np.array([REGION_COLORS[REGIONS[code]] for code in mesh.region])
+    from matplotlib.collections import PolyCollection
+
     ax.add_collection(PolyCollection(triangles[order][:, :, [h, v]], facecolors=colors[order],
                                      edgecolors="none", linewidths=0))
     ax.set_xlim(triangles[:, :, h].min(), triangles[:, :, h].max())
@@ -44,13 +52,16 @@ def _draw_view(ax, mesh: PanelMesh, h: int, v: int, depth: int, sign: float) -> 
 def save_figure(fig, path: Path) -> Path:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=130, bbox_inches="tight")
-    plt.close(fig)
+    pyplot().close(fig)
     atomic_write_bytes(path, buffer.getvalue())
     return path
 
 
 def three_views(shapes: Sequence[tuple[str, PanelMesh]], path: Path) -> Path:
     """Planform, side and base views of each shape, one row per shape (paper Figs. 2 and 8)."""
+    plt = pyplot()
+    from matplotlib.patches import Patch
+
     fig, axes = plt.subplots(len(shapes), 3, figsize=(13, 2.6 * len(shapes) + 0.6),
                              squeeze=False, gridspec_kw={"width_ratios": [3, 3, 1.3]})
     for row, (label, mesh) in enumerate(shapes):

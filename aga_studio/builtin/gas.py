@@ -8,15 +8,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field
 
 from aga_studio.contracts import GasModel, PluginParams
 from aga_studio.physics.atmosphere import specific_gas_constant_j_kg_k
-from aga_studio.physics.gas.equilibrium import CEAEquilibriumGas
 from aga_studio.physics.gas.perfect_gas import PerfectGas
 from aga_studio.physics.gas.tables import FlowTables, TableCondition, load_or_build
+
+if TYPE_CHECKING:  # CEA and scipy: imported when an equilibrium model is built
+    from aga_studio.physics.gas.equilibrium import CEAEquilibriumGas
 
 
 def _composition_key(composition: Mapping[str, float]) -> tuple[tuple[str, float], ...]:
@@ -44,6 +46,8 @@ class CEAEquilibriumPlugin(GasModel):
     def model(self, composition: Mapping[str, float]) -> CEAEquilibriumGas:
         key = _composition_key(composition)
         if key not in self._models:
+            from aga_studio.physics.gas.equilibrium import CEAEquilibriumGas
+
             self._models[key] = CEAEquilibriumGas(
                 dict(composition), ions=self.params.ions,
                 ion_fallback_max_t=self.params.ion_fallback_max_t_k)

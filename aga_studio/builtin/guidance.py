@@ -27,18 +27,12 @@ limit.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydantic import Field
 
 from aga_studio.contracts import Guidance, GuidanceSetup, PluginParams
-from aga_studio.trajectory.predictor_corrector import (
-    CorrectorSettings,
-    PassGoal,
-    PassPredictor,
-    free_parameters,
-    prediction_step_s,
-)
 from aga_studio.trajectory.tracking import (
     FEEDBACK_STATES,
     DensityEstimate,
@@ -46,6 +40,9 @@ from aga_studio.trajectory.tracking import (
     density_altitude,
     tracking_plan,
 )
+
+if TYPE_CHECKING:  # numba's import is slow: the predictor is imported by the guidance flying it
+    from aga_studio.trajectory.predictor_corrector import PassGoal, PassPredictor
 
 
 class GuidanceParams(PluginParams):
@@ -227,6 +224,12 @@ class PredictorCorrectorGuidance(Guidance):
                       and self._setup.heat_rate_w_m2 is setup.heat_rate_w_m2
                       and self._setup.heat_rate_limit_w_m2 == setup.heat_rate_limit_w_m2)
         if not same_model:  # the tables are the model's: a Monte Carlo reuses them
+            from aga_studio.trajectory.predictor_corrector import (
+                CorrectorSettings,
+                PassPredictor,
+                prediction_step_s,
+            )
+
             scenario = setup.scenario
             self._predictor = PassPredictor(
                 setup.model, setup.heat_rate_w_m2, setup.heat_rate_limit_w_m2,
@@ -261,6 +264,8 @@ class PredictorCorrectorGuidance(Guidance):
         predictor.set_density_ratio(self.density_ratio)
         planar = np.array([state[0], state[1], state[3], state[4]], dtype=float)
         if self._goal is None or self._profile is None:  # the first cycle: the pass's entry
+            from aga_studio.trajectory.predictor_corrector import PassGoal
+
             scenario = setup.scenario
             target = self.params.target_bending_deg
             self._goal = PassGoal(scenario.mu_m3_s2, scenario.planet_speed_m_s,
@@ -303,6 +308,8 @@ class PredictorCorrectorGuidance(Guidance):
         axes = [START_HOLD_ALTITUDES_M, START_HOLD_END_FRACTIONS * entry_speed, START_LAMBDAS,
                 START_DIVE_LAMBDAS]
         if profile is not None:
+            from aga_studio.trajectory.predictor_corrector import free_parameters
+
             free = free_parameters(planar, profile)
             axes = [axis if i in free else np.array([profile[i]]) for i, axis in enumerate(axes)]
         columns = np.meshgrid(*axes, indexing="ij")

@@ -4,14 +4,16 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from pydantic import Field
 
 from aga_studio.contracts import Optimizer, PluginParams
-from aga_studio.optim.mopso import MOPSO, MOPSOConfig
-from aga_studio.optim.nsga2 import NSGA2, NSGA2Config
-from aga_studio.optim.smsemoa import SMSEMOA, SMSEMOAConfig
+
+if TYPE_CHECKING:  # each engine is imported when it is created (optuna's import is slow)
+    from aga_studio.optim.mopso import MOPSO
+    from aga_studio.optim.nsga2 import NSGA2
+    from aga_studio.optim.smsemoa import SMSEMOA
 
 
 class MopsoParams(PluginParams):
@@ -32,6 +34,8 @@ class MopsoOptimizer(Optimizer):
     summary = "constrained MOPSO: crowding-bounded archive, leaders from sparse regions"
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> MOPSO:
+        from aga_studio.optim.mopso import MOPSO, MOPSOConfig
+
         p = self.params
         return MOPSO(lower, upper, n_objectives, MOPSOConfig(
             n_particles=p.particles, archive_size=p.archive_size, seed=seed,
@@ -62,6 +66,8 @@ class Nsga2Optimizer(Optimizer):
     summary = "NSGA-II (optuna NSGAIISampler), ask-and-tell in batches, optuna journal file"
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> NSGA2:
+        from aga_studio.optim.nsga2 import NSGA2, NSGA2Config
+
         p = self.params
         return NSGA2(lower, upper, n_objectives, NSGA2Config(
             population_size=p.population, seed=seed, crossover=p.crossover,
@@ -89,6 +95,8 @@ class SmsemoaOptimizer(Optimizer):
     summary = "SMS-EMOA: (mu + lambda) survival by hypervolume contribution, DE offspring"
 
     def create(self, lower, upper, n_objectives, seed, state_dir: Path) -> SMSEMOA:
+        from aga_studio.optim.smsemoa import SMSEMOA, SMSEMOAConfig
+
         p = self.params
         return SMSEMOA(lower, upper, n_objectives, SMSEMOAConfig(
             population_size=p.population, batch_size=p.batch, archive_size=p.archive_size,

@@ -12,9 +12,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
-import casadi as ca
 import numpy as np
 
 from aga_studio.builtin.executors import report_activity
@@ -31,6 +30,9 @@ from aga_studio.physics.atmosphere import AtmosphereState
 from aga_studio.physics.gas.tables import FlowTables
 from aga_studio.physics.glide import GlideResult
 from aga_studio.physics.heating import HeatingResult
+
+if TYPE_CHECKING:  # casadi: imported by the check of symbolic models
+    pass
 
 #: violation of a design whose evaluation a plugin could not complete (no smoother measure)
 PLUGIN_FAILURE_VIOLATION = 1.0e6
@@ -207,6 +209,8 @@ def _same_symbolically(plugin: str, names: tuple[str, ...], function: Callable[.
                        ) -> None:
     """The model's casadi expressions (function(*symbols, casadi)) are scalars whose values at
     the arguments equal its numpy values: the optimizer gets the model that was checked."""
+    import casadi as ca
+
     symbols = [ca.SX.sym(f"x{i}") for i in range(len(arguments))]
     result = call_plugin(plugin, function, *symbols, ca)
     outputs = result if len(names) > 1 else (result,)

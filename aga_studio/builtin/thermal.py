@@ -24,9 +24,9 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from aga_studio.builtin.evaluation import DesignEvaluator
 from aga_studio.contracts import HeatingModel, Material
@@ -34,6 +34,9 @@ from aga_studio.errors import RunFailed, UserInputError
 from aga_studio.physics import thermal
 from aga_studio.physics.heating import W_PER_CM2, HeatingResult
 from aga_studio.physics.mesh import PanelMesh
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 REGION_NAMES = ("stagnation", "leading_edge", "centerline")
 HISTORY_UNITS = {"margin_k": "K", "region": "", "vehicle": ""}
@@ -249,6 +252,8 @@ def _as_2d(result: HeatingResult, field: str) -> np.ndarray:
 def history_frame(vehicle: str, history: thermal.ThermalHistory, altitude_m: np.ndarray,
                   speed_m_s: np.ndarray, max_temperature_k: float) -> pd.DataFrame:
     """Long format: one row per node, region and station."""
+    import pandas as pd
+
     frames = []
     n = history.time_s.size
     stations = _stations(history)
@@ -304,6 +309,8 @@ def peak_rows(vehicle: str, history: thermal.ThermalHistory, altitude_m: np.ndar
 
 def leading_edge_profile(vehicle: str, history: thermal.ThermalHistory) -> pd.DataFrame:
     """Peak-over-time T_w along the leading edge, station 0 = the stagnation point."""
+    import pandas as pd
+
     stagnation = float(np.max(history.stagnation.wall_temperature_k))
     edge = np.max(np.asarray(history.leading_edge.wall_temperature_k), axis=0)
     coordinate = history.leading_edge_stations.coordinate_m
@@ -318,9 +325,9 @@ def temperature_maps(vehicle: str, history: thermal.ThermalHistory, max_temperat
                      run_dir: Path) -> list[Path]:
     """Figs. 14-17: leading-edge (station 0 = stagnation point) and ventral-centerline T_w over
     time and station, filled contours with the T_max contour drawn."""
-    import matplotlib.pyplot as plt
+    from aga_studio.builtin.figures import pyplot, save_figure
 
-    from aga_studio.builtin.figures import save_figure
+    plt = pyplot()
 
     edge_s = np.concatenate([[0.0], history.leading_edge_stations.coordinate_m])
     edge_t = np.column_stack([np.asarray(history.stagnation.wall_temperature_k),
@@ -353,10 +360,10 @@ def surface_views(mesh: PanelMesh, field: thermal.SurfaceField, max_temperature_
                   title: str, path: Path) -> Path:
     """Planform, side and base views coloured by T_w (grey: not modelled), T_max marked on the
     colour bar."""
-    import matplotlib.pyplot as plt
-    from matplotlib.collections import PolyCollection
+    from aga_studio.builtin.figures import AXIS_NAMES, VIEWS, pyplot, save_figure
 
-    from aga_studio.builtin.figures import AXIS_NAMES, VIEWS, save_figure
+    plt = pyplot()
+    from matplotlib.collections import PolyCollection
 
     values = field.wall_temperature_k
     finite = np.isfinite(values)

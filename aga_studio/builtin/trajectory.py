@@ -3,26 +3,29 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-import pandas as pd
 from pydantic import Field
 
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.plugin_output import has_density_expression
 from aga_studio.contracts import AtmosphereModel, PluginParams, StudyContext, TrajectoryOptimizer
 from aga_studio.trajectory.continuation import grid_sequence, solve_with_continuation
-from aga_studio.trajectory.multiple_shooting import MultipleShooting
 from aga_studio.trajectory.ocp import (
     OptimalControlProblem,
     ProgressCallback,
     TrajectoryGuess,
     TrajectorySolution,
 )
-from aga_studio.trajectory.scvx import ScvxSettings, SuccessiveConvexification
 from aga_studio.trajectory.shuttle import DensityFunction
 from aga_studio.trajectory.smooth import SmoothTable, exp_of_spline
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
+
+# Each optimizer's module is imported by its plugin's solve(): scipy for one, cvxpy for the
+# other (~0.5 s), which neither a listing nor a run of the other should pay.
 
 
 class GridParams(PluginParams):
@@ -58,6 +61,8 @@ class MultipleShootingOptimizer(TrajectoryOptimizer):
 
     def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,
               progress: ProgressCallback | None = None) -> TrajectorySolution:
+        from aga_studio.trajectory.multiple_shooting import MultipleShooting
+
         p = self.params
 
         def solve_on(nodes: int, start: TrajectoryGuess) -> TrajectorySolution:
@@ -96,6 +101,8 @@ class ScvxOptimizer(TrajectoryOptimizer):
 
     def solve(self, problem: OptimalControlProblem, guess: TrajectoryGuess,
               progress: ProgressCallback | None = None) -> TrajectorySolution:
+        from aga_studio.trajectory.scvx import ScvxSettings, SuccessiveConvexification
+
         p = self.params
         settings = ScvxSettings(max_iterations=p.max_iterations, conic_solver=p.conic_solver,
                                 virtual_weight=p.virtual_weight, trust_weight=p.trust_weight,
@@ -141,6 +148,8 @@ def labelled_history(optimizer: TrajectoryOptimizer, label: str, value: str
                      ) -> pd.DataFrame | None:
     """The optimizer's history of its last solve as a table with a label column (e.g. the
     case or the vehicle), or None; checked like a solution (equal-length 1-D columns)."""
+    import pandas as pd
+
     history = optimizer.iteration_history()
     if history is None:
         return None
@@ -155,6 +164,8 @@ def labelled_history(optimizer: TrajectoryOptimizer, label: str, value: str
 def write_iteration_history(context: StudyContext, plugin_name: str,
                             histories: list[pd.DataFrame | None], label: str) -> None:
     """<plugin>_history.parquet and its convergence plot, when the plugin keeps a history."""
+    import pandas as pd
+
     frames = [frame for frame in histories if frame is not None and len(frame)]
     if not frames:
         return
@@ -164,7 +175,7 @@ def write_iteration_history(context: StudyContext, plugin_name: str,
 
 
 def _convergence_figure(table: pd.DataFrame, label: str, path) -> None:
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     panels = [(c, t) for c, t in (("cost", "scaled objective"), ("defect", "max scaled defect"),
                                   ("virtual_norm", "max virtual control / buffer"),

@@ -5,13 +5,14 @@ from __future__ import annotations
 from abc import abstractmethod
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, ClassVar, Protocol
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
 
 from aga_studio.contracts.atmosphere import AtmosphereModel
 from aga_studio.contracts.base import Plugin, PluginT
 from aga_studio.contracts.heating import Material
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 
 class Planet(Protocol):

@@ -30,7 +30,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
 DISTRIBUTIONS = ("normal", "truncated_normal", "uniform")
 #: the dispersed quantities, in the fixed order that numbers their random streams
@@ -85,6 +84,8 @@ class Distribution:
             return float(self.mean)
         if self.kind == "normal":
             return float(self.mean + self.sigma * rng.standard_normal())
+        from scipy.special import ndtr, ndtri  # scipy: imported by the one draw that needs it
+
         # a <= 0 <= b (the mean lies within the bounds): Phi keeps its digits at both ends
         a, b = (self.low - self.mean) / self.sigma, (self.high - self.mean) / self.sigma
         low_cdf, high_cdf = ndtr(a), ndtr(b)

@@ -32,7 +32,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from aga_studio.physics.domain import ModelDomainError
 from aga_studio.physics.flyby import half_deflection_rad, heliocentric_speed_m_s
@@ -258,6 +257,8 @@ def equilibrium_glide(
         bending = delta_in + theta_at(sigma) + math.asin(1.0 / e_out)
         return math.sqrt(planet_speed_m_s**2 + v_inf**2 + 2.0 * planet_speed_m_s * v_inf
                          * math.cos(approach_angle_rad - bending))
+
+    from scipy.optimize import minimize_scalar  # scipy: imported by the one search that needs it
 
     search = minimize_scalar(lambda s: -v_s_exit(s), bounds=(lo, hi), method="bounded",
                              options={"xatol": 1e-10 * max(sigma_max, 1.0)})

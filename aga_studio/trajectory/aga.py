@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import casadi as ca
 import numpy as np
 
 from aga_studio.physics.flyby import (
@@ -41,6 +41,9 @@ from aga_studio.physics.flyby import (
 from aga_studio.physics.point_mass import planar_rates
 from aga_studio.trajectory.ocp import OptimalControlProblem, TrajectoryGuess
 from aga_studio.trajectory.smooth import SmoothTable, smooth_abs
+
+if TYPE_CHECKING:  # casadi (~0.2 s) is imported by the functions that build expressions
+    pass
 
 STATE_NAMES = ("altitude_m", "lon_rad", "speed_m_s", "gamma_rad")
 CONTROL_NAMES = ("lambda",)
@@ -102,6 +105,8 @@ class AgaFunctions:
     """The casadi functions of the pass: density, C_D, heating, dynamics."""
 
     def __init__(self, scenario: AgaScenario, models: AgaModels):
+        import casadi as ca
+
         v = models.vehicle
         density_spline = models.log_density.spline("log_density")
         heating_spline = models.log_heating.spline("log_heating")

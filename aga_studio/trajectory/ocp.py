@@ -19,9 +19,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import casadi as ca
 import numpy as np
+
+if TYPE_CHECKING:  # casadi's types only (its import is ~0.2 s)
+    import casadi as ca
 
 
 @dataclass(frozen=True)

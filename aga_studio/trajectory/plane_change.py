@@ -50,14 +50,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import casadi as ca
 import numpy as np
 
 from aga_studio.physics.flyby import excess_speed_m_s
 from aga_studio.physics.point_mass import point_mass_rates
 from aga_studio.trajectory.aga import AgaFunctions, AgaModels, AgaScenario
 from aga_studio.trajectory.ocp import OptimalControlProblem, TrajectoryGuess, TrajectorySolution
+
+if TYPE_CHECKING:  # casadi (~0.2 s) is imported by the functions that build expressions
+    import casadi as ca
 
 STATE_NAMES = ("altitude_m", "lon_rad", "lat_rad", "speed_m_s", "gamma_rad", "psi_rad",
                "bank_rad")
@@ -139,6 +142,8 @@ class PlaneChangeFunctions:
     the density, C_L, C_D and heating are the planar pass's own (AgaFunctions)."""
 
     def __init__(self, scenario: AgaScenario, models: AgaModels):
+        import casadi as ca
+
         self.planar = planar = AgaFunctions(scenario, models)
         self.vehicle = v = models.vehicle
         x = ca.SX.sym("x", 7)
@@ -184,12 +189,16 @@ class PlaneChangeFunctions:
 
     def boundary(self, objective: str) -> ca.Function:
         """(bending, V_inf+^2, and delta_i (objective v_s_plus) or V_s+ (inclination))."""
+        import casadi as ca
+
         bending, v_inf_sq, delta_i, v_s_plus, x0, xf, tf = self._boundary_parts
         required = delta_i if objective == "v_s_plus" else v_s_plus
         return ca.Function("plane_change_boundary", [x0, xf, tf],
                            [ca.vertcat(bending, v_inf_sq, required)])
 
     def objective(self, objective: str) -> ca.Function:
+        import casadi as ca
+
         _, _, delta_i, v_s_plus, x0, xf, tf = self._boundary_parts
         value = -v_s_plus if objective == "v_s_plus" else -delta_i
         return ca.Function(f"minus_{objective}", [x0, xf, tf], [value])

@@ -36,13 +36,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import casadi as ca
 import numpy as np
 
 from aga_studio.physics.point_mass import point_mass_rates
 from aga_studio.trajectory.ocp import OptimalControlProblem, TrajectoryGuess
+
+if TYPE_CHECKING:  # casadi (~0.2 s) is imported by the functions that build expressions
+    import casadi as ca
 
 FT = 0.3048  # m
 SLUG_FT3 = 515.378818  # kg/m^3 in one slug/ft^3
@@ -138,6 +140,8 @@ def shuttle_functions(data: ShuttleData = ShuttleData(),
     altitude (m), e.g. an atmosphere plugin's closed form or a spline through its samples
     (smooth.exp_of_spline); None: Betts' exponential with data's constants. aerodynamics,
     heating: the vehicle's models. All three are evaluated here with ops=casadi."""
+    import casadi as ca
+
     x = ca.SX.sym("x", 6)
     u = ca.SX.sym("u", 2)
     radius, lon, lat, speed, gamma, psi = (x[i] for i in range(6))
@@ -161,6 +165,8 @@ def shuttle_problem(data: ShuttleData = ShuttleData(),
                     heating: HeatingFunction = betts_heating_w_m2) -> OptimalControlProblem:
     """Betts' problem in SI, with the heating limit (BTU/ft^2/s, None: no limit) as the path
     constraint; density, aerodynamics and heating as for shuttle_functions."""
+    import casadi as ca
+
     if heating_limit_btu_ft2_s is not None and not heating_limit_btu_ft2_s > 0:
         raise ValueError(f"the heating limit must be > 0 BTU/ft^2/s, found "
                          f"{heating_limit_btu_ft2_s}")

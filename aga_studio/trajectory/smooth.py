@@ -9,10 +9,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import casadi as ca
 import numpy as np
+
+if TYPE_CHECKING:  # casadi (~0.2 s) is imported by the functions that build expressions
+    import casadi as ca
 
 
 @dataclass(frozen=True)
@@ -24,10 +26,14 @@ class SmoothTable:
     values: np.ndarray
 
     def spline(self, name: str) -> ca.Function:
+        import casadi as ca
+
         return ca.interpolant(name, "bspline", [list(map(float, g)) for g in self.grids],
                               np.asarray(self.values, dtype=float).ravel(order="F").tolist())
 
     def clamp(self, dimension: int, value):
+        import casadi as ca
+
         grid = self.grids[dimension]
         return ca.fmin(ca.fmax(value, float(grid[0])), float(grid[-1]))
 
@@ -46,5 +52,7 @@ def exp_of_spline(table: SmoothTable, name: str) -> Callable[[Any, Any], Any]:
 def smooth_abs(x, width):
     """|x|, exact for |x| >= width and the even quartic 3w/8 + 3x^2/(4w) - x^4/(8w^3) inside,
     which matches |x| in value, slope and curvature at +-width (C^2)."""
+    import casadi as ca
+
     quartic = 3.0 * width / 8.0 + 3.0 * x**2 / (4.0 * width) - x**4 / (8.0 * width**3)
     return ca.if_else(x**2 < width**2, quartic, ca.fabs(x))

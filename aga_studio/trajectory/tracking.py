@@ -36,12 +36,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import casadi as ca
 import numpy as np
 
 from aga_studio.trajectory.aga import AgaFunctions, AgaVehicle
 from aga_studio.trajectory.ocp import TrajectorySolution
+
+if TYPE_CHECKING:  # casadi (~0.2 s) is imported by the functions that build expressions
+    import casadi as ca
 
 #: the states the feedback acts on: altitude, speed, flight-path angle (indices of the plan's)
 FEEDBACK_STATES = (0, 2, 3)
@@ -115,6 +118,8 @@ class TrackingPlan:
 def _rk4_function(dynamics: ca.Function, substeps: int, name: str) -> ca.Function:
     """(x, lambda at start, lambda at end, duration) -> x after `substeps` RK4 steps with lambda
     linear in time between its two values (equal values: the zero-order hold)."""
+    import casadi as ca
+
     x = ca.SX.sym("x", 4)
     lam_a, lam_b, duration = ca.SX.sym("lam_a"), ca.SX.sym("lam_b"), ca.SX.sym("duration")
     h = duration / substeps
@@ -161,6 +166,8 @@ def tracking_plan(model: PassModel, plan: TrajectorySolution, rate_hz: float,
     """The plan at the cycles with its LQR gains (steps 1-3 of the module docstring).
     tolerances: Bryson's (altitude m, speed m/s, flight-path angle rad); lambda_tolerance the
     control's."""
+    import casadi as ca
+
     times, states, lam = plan_at_cycles(model.dynamics, plan, rate_hz)
     cycle = _rk4_function(model.dynamics, substeps, "cycle")
     x, u = ca.SX.sym("x", 4), ca.SX.sym("u")

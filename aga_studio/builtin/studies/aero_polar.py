@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, model_validator
 
 from aga_studio.builtin.aerodynamics import HabAerodynamics
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.plugin_output import (
     PluginOutputError,
     call_plugin,
@@ -39,6 +38,9 @@ from aga_studio.physics.aerodynamics import (
 )
 from aga_studio.physics.mesh_io import write_vtk
 from aga_studio.store import atomic_path
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 
 class AeroPolarParams(PluginParams):
@@ -94,6 +96,8 @@ class AeroPolarStudy(Study):
                              "method of the hab aerodynamics plugin; set it to null")
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         geometry = context.load_model(GeometryModel)
         label = f"geometry plugin {context.model_name('geometry')!r}"
@@ -132,7 +136,7 @@ class AeroPolarStudy(Study):
         self._figure(polar, summary, context)
 
     def _figure(self, polar: pd.DataFrame, summary: dict, context: StudyContext) -> None:
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         fig, (ax_ld, ax_polar) = plt.subplots(1, 2, figsize=(11, 4.2))
         ax_ld.plot(polar.alpha_deg, polar.l_over_d, "o-", ms=3)

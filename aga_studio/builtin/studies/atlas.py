@@ -43,14 +43,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
-from omegaconf import OmegaConf
 from pydantic import Field, model_validator
 
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.problem import check_altitudes
 from aga_studio.builtin.refinement import (
     CL_GRID_POINTS,
@@ -84,7 +82,9 @@ from aga_studio.trajectory.aga import (
     aga_problem,
     glide_guess,
 )
-from aga_studio.trajectory.verify import verify
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 STANDARD_GRAVITY_M_S2 = 9.80665  # g0 of the g-load (CGPM 1901)
 # The paper's Mars case (section I): marked on the Mars chart.
@@ -167,6 +167,8 @@ def _config_file(group: str, name: str, key: str) -> Path:
 
 
 def _read_config(path: Path) -> dict[str, Any]:
+    from omegaconf import OmegaConf
+
     config = OmegaConf.to_container(OmegaConf.load(path), resolve=True)
     if not isinstance(config, dict):
         raise ValueError(f"{path}: expected a mapping")
@@ -206,6 +208,8 @@ def load_atlas_planet(name: str) -> AtlasPlanet:
 
 def atlas_table(params: AtlasParams, planets: Mapping[str, AtlasPlanet]) -> pd.DataFrame:
     """One row per planet x V_inf- x approach angle (the best of the altitudes)."""
+    import pandas as pd
+
     polar = constant_lift_to_drag_polar(params.lift_to_drag)
     lift_to_drag = params.lift_to_drag
     rows = []
@@ -303,6 +307,8 @@ class AtlasStudy(Study):
         return planets
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         table = atlas_table(self.params, self._planets())
         context.write_table("atlas", table, units={"g_load_peak_g0": "g0"})  # in g0 = 9.80665 m/s^2
         for name, rows in table.groupby("planet", sort=False):
@@ -313,6 +319,8 @@ class AtlasStudy(Study):
     def _refine(self, context: StudyContext, point: AtlasRefinePoint,
                 table: pd.DataFrame) -> dict[str, Any]:
         """The refinement of the atlas's vehicle at one grid point (the module notes)."""
+        from aga_studio.trajectory.verify import verify
+
         p = self.params
         glide_row = table[(table.planet == point.planet)
                           & (table.v_inf_minus_m_s == point.v_inf_minus_m_s)
@@ -371,7 +379,7 @@ class AtlasStudy(Study):
         return row
 
     def _figure(self, name: str, rows: pd.DataFrame, context: StudyContext) -> None:
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         v_inf = np.unique(rows.v_inf_minus_m_s.to_numpy())
         angle = np.unique(rows.approach_angle_deg.to_numpy())

@@ -20,10 +20,9 @@ import io
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field
 from tqdm import tqdm
 
@@ -32,7 +31,7 @@ from aga_studio.builtin.evaluation import (
     build_evaluator,
     check_body_nose_radius,
 )
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.plugin_output import (
     PluginOutputError,
     call_plugin,
@@ -60,6 +59,9 @@ from aga_studio.errors import RunFailed, UserInputError
 from aga_studio.physics.aerodynamics import MonotoneCubic
 from aga_studio.physics.heating import W_PER_CM2
 from aga_studio.store import check_csv_header, read_user_text
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 
 def read_designs_csv(path: Path, problem: DesignProblem) -> list[dict[str, float]]:
@@ -244,6 +246,8 @@ class DesignStudy(Study):
     def _write(self, context: StudyContext, evaluated: list[tuple[dict[str, Any], Any]]) -> None:
         """The designs and glide_history tables and the figure; a single design that is
         infeasible fails the run after its row is written."""
+        import pandas as pd
+
         rows, histories = [], []
         for index, (row, history) in enumerate(evaluated):
             rows.append({"design_index": index, **row})
@@ -267,7 +271,7 @@ class DesignStudy(Study):
 
     @staticmethod
     def _figure(history: pd.DataFrame, context: StudyContext) -> None:
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         fig, (ax_v, ax_cl, ax_q) = plt.subplots(1, 3, figsize=(13, 3.8))
         for index, rows in list(history.groupby("design_index"))[:8]:

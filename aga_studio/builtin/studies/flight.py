@@ -46,14 +46,13 @@ import logging
 import math
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from aga_studio.builtin.evaluation import DesignEvaluator, build_evaluator
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
 from aga_studio.builtin.studies.refinement import (
     RefinementParams,
@@ -73,20 +72,15 @@ from aga_studio.contracts import (
     TrajectoryOptimizer,
 )
 from aga_studio.errors import UserInputError
-from aga_studio.physics.flight import (
-    DensityTable,
-    FlightPlanet,
-    FlightVehicle,
-    fly,
-    hyperbolic_entry_state,
-    inertial_velocity_local,
-)
 from aga_studio.physics.flyby import heliocentric_speed_m_s, planar_bending_rad
 from aga_studio.physics.heating import W_PER_CM2
 from aga_studio.trajectory.aga import AgaFunctions, AgaModels, AgaScenario, aga_problem
 from aga_studio.trajectory.ocp import TrajectoryGuess, TrajectorySolution
 from aga_studio.trajectory.smooth import SmoothTable
 from aga_studio.trajectory.tracking import PassModel
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 log = logging.getLogger("aga_studio")
 
@@ -228,6 +222,8 @@ class FlightStudy(Study):
              TrajectoryOptimizer, Guidance)
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         planned = self._planned(context)
         name, row, case, evaluator = planned.name, planned.row, planned.case, planned.evaluator
@@ -283,6 +279,8 @@ class FlightStudy(Study):
         return rate
 
     def _refinement(self, context: StudyContext) -> tuple[pd.DataFrame, pd.DataFrame]:
+        import pandas as pd
+
         p = self.params
         if p.refinement_run is not None:
             source = Path(p.refinement_run).expanduser()
@@ -342,6 +340,16 @@ def fly_case(case: FlightCase, guidance: Guidance, rate_hz: float, heating, mate
     docstring; `dispersed`: a Monte Carlo case's). true_density: altitude (m) array -> the
     atmosphere plugin's kg/m^3. Returns (the FlightResult, the flight table, the summary
     row)."""
+    import pandas as pd
+
+    from aga_studio.physics.flight import (
+        DensityTable,
+        FlightPlanet,
+        FlightVehicle,
+        fly,
+        hyperbolic_entry_state,
+    )
+
     scenario, nominal = case.scenario, case.nominal
     d = dispersed
     if d.v_inf_minus_m_s is not None:
@@ -461,6 +469,8 @@ def fly_case(case: FlightCase, guidance: Guidance, rate_hz: float, heating, mate
 def _inertial(state, time_s: float, rotation_rate_rad_s: float):
     """(longitude rad, radius m, speed m/s, flight-path angle rad) in the inertial frame of a
     planar (equatorial, eastward) planet-relative state: the arguments of planar_bending_rad."""
+    from aga_studio.physics.flight import inertial_velocity_local
+
     up, east, _ = inertial_velocity_local(state, rotation_rate_rad_s)
     return (float(state[1]) + rotation_rate_rad_s * time_s, float(state[0]),
             math.hypot(up, east), math.atan2(up, east))
@@ -498,7 +508,7 @@ def perfect_knowledge(case: FlightCase, optimizer: TrajectoryOptimizer, plugin_n
 
 def figure(flight: pd.DataFrame, plan: pd.DataFrame, q_limit_w_cm2: float, path: Path) -> None:
     """Altitude, lambda, speed and stagnation heating against time, flown and planned."""
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
     for ax, (column, factor, label) in zip(axes.ravel(), (

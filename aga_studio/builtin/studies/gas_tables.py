@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, model_validator
 
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.gas import PerfectGasParams, PerfectGasPlugin
 from aga_studio.builtin.problem import check_altitudes
 from aga_studio.contracts import (
@@ -21,6 +20,9 @@ from aga_studio.contracts import (
     Study,
     StudyContext,
 )
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 
 class GasTablesParams(PluginParams):
@@ -55,6 +57,8 @@ def _normal_row(name: str, tables) -> dict:
 
 
 def _oblique_rows(name: str, tables, step_deg: float) -> pd.DataFrame:
+    import pandas as pd
+
     limit = float(np.degrees(tables.theta_max))
     deflection = np.append(np.arange(0.0, limit, step_deg), limit)
     # the last point is detachment itself (clipped: the degree round trip may overshoot it)
@@ -80,6 +84,8 @@ class GasTablesStudy(Study):
             check_altitudes(atmosphere, planet, altitude, altitude, "study.altitude_m")
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         atmosphere = context.atmosphere
         if p.altitude_m is not None:
@@ -104,7 +110,7 @@ class GasTablesStudy(Study):
         self._figure(oblique, normal, context)
 
     def _figure(self, oblique: pd.DataFrame, normal: pd.DataFrame, context: StudyContext) -> None:
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         fig, (ax_cp, ax_beta) = plt.subplots(1, 2, figsize=(11, 4.2))
         for name, rows in oblique.groupby("model", sort=False):

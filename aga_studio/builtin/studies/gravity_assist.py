@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 from pydantic import Field
 
 from aga_studio.contracts import PluginParams, Study, StudyContext
 from aga_studio.physics.flyby import gravity_assist
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    pass
 
 
 class GravityAssistParams(PluginParams):
@@ -25,6 +29,8 @@ class GravityAssistStudy(Study):
     needs_atmosphere = False
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         planet = context.planet
         result = gravity_assist(

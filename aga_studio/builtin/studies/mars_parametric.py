@@ -8,13 +8,12 @@ at the glide's entry speed.
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field
 
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.plugin_output import (
     PluginOutputError,
     call_plugin,
@@ -38,6 +37,9 @@ from aga_studio.contracts import (
 )
 from aga_studio.errors import RunFailed
 from aga_studio.physics.heating import W_PER_CM2
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 SERIES = {  # series name -> (varied parameter, figure title as in the paper)
     "altitude": ("altitude_m", "Fig. 3 Flying-altitude effect"),
@@ -84,6 +86,8 @@ class MarsParametricStudy(Study):
             yield "nose_radius", {"nose_radius_m": radius}, p.altitude_m
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         geometry = context.load_model(GeometryModel)
         aero = context.load_model(AerodynamicsModel)
@@ -135,7 +139,7 @@ class MarsParametricStudy(Study):
 
     @staticmethod
     def _figure(rows: pd.DataFrame, column: str, title: str, path) -> None:
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         label = {"altitude_m": lambda v: f"h = {v / 1e3:g} km",
                  "length_m": lambda v: f"l = {v:g} m",

@@ -12,10 +12,9 @@ from __future__ import annotations
 import math
 import shutil
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field
 from tqdm import tqdm
 
@@ -37,6 +36,9 @@ from aga_studio.contracts import (
 )
 from aga_studio.errors import RunFailed
 from aga_studio.optim.state import run as run_population
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    pass
 
 SHAPE_VARIABLES = ("theta_deg", "delta_deg", "m", "n")
 
@@ -103,6 +105,8 @@ class MarsTable2Study(Study):
             self._optimize(context, evaluator)
 
     def _optimize(self, context: StudyContext, evaluator: DesignEvaluator) -> None:
+        import pandas as pd
+
         p = self.params
         lower = np.array([p.bounds[name][0] for name in SHAPE_VARIABLES])
         upper = np.array([p.bounds[name][1] for name in SHAPE_VARIABLES])

@@ -42,16 +42,15 @@ import math
 import shutil
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, model_validator
 from tqdm import tqdm
 
 from aga_studio.builtin.dispersions import DispersionsSpec
 from aga_studio.builtin.executors import raise_failure
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.studies.flight import (
     TABLE_STEP_M,
     Dispersed,
@@ -76,6 +75,9 @@ from aga_studio.physics.dispersions import (
     sample_statistics,
     wilson_interval,
 )
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 log = logging.getLogger("aga_studio")
 
@@ -130,6 +132,8 @@ class MonteCarloStudy(FlightStudy):
     tables = ("cases", "statistics", "fan")  # type: ignore[assignment]
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         planned = self._planned(context)
         name, plan, evaluator, case = planned.name, planned.plan, planned.evaluator, planned.case
@@ -233,6 +237,8 @@ def read_journal(path: Path) -> tuple[list[dict[str, Any]], list[pd.DataFrame]]:
     """The rows and fans of the cases a journal holds, one JSON line per finished case. A line
     a kill cut short (no newline) is cut off the file, so that the run appends after the last
     whole case. Floats go through JSON as their shortest repr: exact."""
+    import pandas as pd
+
     rows: list[dict[str, Any]] = []
     fans: list[pd.DataFrame] = []
     if not path.exists():
@@ -320,6 +326,8 @@ def fly_one(shared: MonteCarloShared, index: int) -> tuple[dict[str, Any], pd.Da
 
 def case_statistics(cases: pd.DataFrame) -> pd.DataFrame:
     """The statistics table of the cases (module docstring)."""
+    import pandas as pd
+
     rows: list[dict[str, Any]] = []
     for quantity in QUANTITIES:
         values = cases[quantity] if quantity in cases else pd.Series(dtype=float)
@@ -340,6 +348,8 @@ def case_statistics(cases: pd.DataFrame) -> pd.DataFrame:
 def success_against_margin(cases: pd.DataFrame, margins=MARGINS) -> pd.DataFrame:
     """The fraction of cases that leave the atmosphere with a peak heating at most margin x the
     limit, with its Wilson 95 % interval, per margin."""
+    import pandas as pd
+
     left = cases["outcome"].isin([SUCCESS, "heating_exceeded"]).to_numpy()
     ratio = cases["peak_q_over_limit"].to_numpy(dtype=float)
     rows = []
@@ -352,7 +362,7 @@ def success_against_margin(cases: pd.DataFrame, margins=MARGINS) -> pd.DataFrame
 
 def figures(cases: pd.DataFrame, fan: pd.DataFrame, nominal: dict[str, Any],
             run_dir: Path) -> None:
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     labels = {"v_s_plus_m_s": ("V$_s^+$, km/s", 1e-3), "bending_deg": ("bending, deg", 1.0),
               "peak_q_w_cm2": (r"peak $\dot q$, W/cm$^2$", 1.0),

@@ -15,10 +15,9 @@ import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, model_validator
 from tqdm import tqdm
 
@@ -30,7 +29,7 @@ from aga_studio.builtin.evaluation import (
     build_evaluator,
     check_body_nose_radius,
 )
-from aga_studio.builtin.figures import save_figure, three_views
+from aga_studio.builtin.figures import pyplot, save_figure, three_views
 from aga_studio.builtin.problem import DesignProblem, check_altitudes
 from aga_studio.contracts import (
     AerodynamicsModel,
@@ -48,9 +47,11 @@ from aga_studio.contracts import (
 )
 from aga_studio.errors import RunFailed
 from aga_studio.optim import metrics
-from aga_studio.optim.local import bounded_powell
 from aga_studio.optim.state import BatchOptimizer, IterationInfo, load_state, save_state
 from aga_studio.optim.state import run as run_population
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 OBJECTIVES = ("v_s_plus_m_s", "q_stag_w_cm2")  # maximized, minimized
 #: the design variables the stagnation heating depends on (with rho(h), V0(h)): held by the polish
@@ -135,6 +136,8 @@ class ParetoStudy(Study):
             self._optimize(context, evaluator)
 
     def _optimize(self, context: StudyContext, evaluator: DesignEvaluator) -> None:
+        import pandas as pd
+
         p = self.params
         run = context.run_options
         problem = evaluator.problem
@@ -221,6 +224,8 @@ class ParetoStudy(Study):
                           path: Path) -> pd.DataFrame:
         """The final iteration's designs, every one a row: feasible, or infeasible with the
         reason (a bad plugin result names the plugin and the field) and its violation."""
+        import pandas as pd
+
         X = load_state(path)["x"] if path.exists() else np.empty((0, len(
             evaluator.problem.variables)))
         rows = evaluator.evaluate_many([evaluator.problem.point(list(x)) for x in X],
@@ -234,6 +239,8 @@ class ParetoStudy(Study):
                      polished: np.ndarray, evaluations: int, elapsed: float) -> None:
         """The non-dominated designs of the optimizer's archive and the polished ones (column
         `source`), their selection, comparison with Table 2 and figures."""
+        import pandas as pd
+
         p = self.params
         X = np.vstack([archive, polished])
         rows = evaluator.evaluate_many([evaluator.problem.point(x) for x in X],
@@ -311,6 +318,8 @@ def run_polish(evaluator: DesignEvaluator, searches: list[PolishSearch],
 def polish_design(evaluator: DesignEvaluator, search: PolishSearch) -> tuple[np.ndarray, int]:
     """(the design of highest V_s+ found, evaluations): Powell over the varied variables; an
     infeasible design scores its violation (> 0), worse than any feasible -V_s+ (< 0)."""
+    from aga_studio.optim.local import bounded_powell
+
     def objective(values: np.ndarray) -> float:
         x = search.x0.copy()
         x[search.varied] = values
@@ -329,6 +338,8 @@ def _comparison(pareto: pd.DataFrame, selected: pd.DataFrame,
     """Our selected solutions against Table 2 (soln1 = max velocity, soln3 = min heating), and
     the front's V_s+ at the heating of Table 2's solution 2. A point study.paper does not give
     (a planet without published points) leaves its ends' rows with a NaN paper value."""
+    import pandas as pd
+
     rows = []
     pairs = (("max_velocity", "soln1"), ("min_heating", "soln3"))
     for label, soln in pairs:
@@ -353,7 +364,7 @@ def _comparison(pareto: pd.DataFrame, selected: pd.DataFrame,
 
 
 def _front_figure(pareto, selected, paper, path: Path, evaluations: int, elapsed: float) -> None:
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 4.8))
     ax.plot(pareto.q_stag_w_cm2, pareto.v_s_plus_m_s, "o", ms=3.5, color="#1f77b4",
@@ -374,6 +385,8 @@ def _front_figure(pareto, selected, paper, path: Path, evaluations: int, elapsed
 
 
 def _reference_front(path: str | None) -> np.ndarray | None:
+    import pandas as pd
+
     if path is None:
         return None
     table = pd.read_csv(resolve_data_path(path), comment="#")

@@ -20,13 +20,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, field_validator
 
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.studies.refinement import (
     RefinementParams,
     RefinementStudy,
@@ -48,7 +47,9 @@ from aga_studio.trajectory.plane_change import (
     outcome,
     plane_change_problem,
 )
-from aga_studio.trajectory.verify import verify
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 #: periapsis radii of the pure gravity assist, interface radii (at or above the interface: no
 #: atmosphere), and its clock angles about V_inf-
@@ -94,6 +95,8 @@ class PlaneChangeStudy(RefinementStudy):
         super().check(models, planet, design)
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         planet = context.planet
         scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
@@ -231,6 +234,8 @@ class PlaneChangeStudy(RefinementStudy):
                 ) -> dict:
         """The re-integration (segment errors, path excess on the dense grid), and the peaks of
         the heating plugin (dense grid) and of the load."""
+        from aga_studio.trajectory.verify import verify
+
         check = verify(problem, solution)
         dense = check.dense_states
         rho = flight.atmosphere.state(dense[:, 0]).density_kg_m3
@@ -249,6 +254,8 @@ class PlaneChangeStudy(RefinementStudy):
     def _trajectory_3d(vehicle: str, pass_: str, required_deg: float,
                        functions: PlaneChangeFunctions, solution: TrajectorySolution,
                        flight: _Flight, nose_radius_m: float) -> pd.DataFrame:
+        import pandas as pd
+
         x, u = solution.states, solution.controls
         n = solution.time_s.size
         path = np.asarray(functions.path.map(n)(x.T, u.T)).T
@@ -287,7 +294,7 @@ class PlaneChangeStudy(RefinementStudy):
 def figures(table: pd.DataFrame, trajectory: pd.DataFrame, scenario: AgaScenario,
             run_dir: Path) -> None:
     """The trade curve, the bank and lambda histories, the 3-D pass with the planet to scale."""
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for vehicle, rows in table.groupby("vehicle", sort=False):

@@ -21,16 +21,15 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, model_validator
 from tqdm import tqdm
 
 from aga_studio.builtin.evaluation import DesignEvaluator, EvaluationParams, build_evaluator
 from aga_studio.builtin.executors import raise_failure
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.plugin_output import PluginOutputError
 from aga_studio.builtin.problem import DesignProblem
 from aga_studio.builtin.refinement import (
@@ -75,7 +74,9 @@ from aga_studio.physics.heating import W_PER_CM2
 from aga_studio.store import check_csv_header, read_user_text
 from aga_studio.trajectory.aga import AgaModels, AgaScenario, aga_problem, glide_guess
 from aga_studio.trajectory.ocp import ProgressCallback, TrajectoryGuess, TrajectorySolution
-from aga_studio.trajectory.verify import verify
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 log = logging.getLogger("aga_studio")
 
@@ -181,6 +182,8 @@ def _csv_path(name: str) -> Path:
 
 
 def read_vehicles_csv(name: str) -> list[Vehicle]:
+    import pandas as pd
+
     path = _csv_path(name)
     if not path.is_file():
         raise ValueError(f"vehicles_csv: {path} " + ("is a directory; expected a CSV file"
@@ -215,6 +218,8 @@ def read_vehicles_csv(name: str) -> list[Vehicle]:
 
 
 def _pareto_vehicles(run_dir: str, variables: tuple[str, ...]) -> list[Vehicle]:
+    import pandas as pd
+
     frame = pd.read_parquet(Path(run_dir).expanduser() / "selected.parquet")
     return [Vehicle(str(row["label"]), {k: float(row[k]) for k in variables},
                     float(row["q_stag_w_cm2"]) * W_PER_CM2) for _, row in frame.iterrows()]
@@ -281,6 +286,8 @@ class RefinementStudy(Study):
         point_mass_polar(PointMassVehicle.of_params(aerodynamics, self.params))
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         planet = context.planet
         scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
@@ -448,6 +455,8 @@ class RefinementStudy(Study):
     def _refine(self, optimizer: TrajectoryOptimizer, plugin_name: str, scenario: AgaScenario,
                 start: _Start, flight: _Flight, place: str, show_iterations: bool
                 ) -> tuple[dict, pd.DataFrame | None]:
+        from aga_studio.trajectory.verify import verify
+
         p = self.params
         row = {**start.row, "trajectory_plugin": plugin_name}
         limit = start.limit
@@ -545,6 +554,8 @@ class RefinementStudy(Study):
     @staticmethod
     def _trajectory(vehicle: str, flight: _Flight, functions,
                     solution: TrajectorySolution, nose_radius_m: float) -> pd.DataFrame:
+        import pandas as pd
+
         x, lam = solution.states, solution.controls[:, 0]
         n = solution.time_s.size
         cl, cd = (np.asarray(v).ravel() for v in functions.coefficients.map(n)(lam, x[:, 0]))
@@ -634,7 +645,7 @@ def figures(refinement: pd.DataFrame, trajectory: pd.DataFrame, scenario: AgaSce
             run_dir: Path) -> dict[str, dict[str, np.ndarray]]:
     """Figs. 9-13 of the paper from the stored tables; returns the hyperbolas Fig. 12 draws
     (hyperbola_arcs of each vehicle)."""
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     groups = list(trajectory.groupby("vehicle", sort=False))
     for column, factor, label, name in (

@@ -13,14 +13,13 @@ conditions are the study's parameters, Betts' values in SI by default.
 from __future__ import annotations
 
 import math
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import numpy as np
-import pandas as pd
 from pydantic import Field
 from tqdm import tqdm
 
-from aga_studio.builtin.figures import save_figure
+from aga_studio.builtin.figures import pyplot, save_figure
 from aga_studio.builtin.plugin_output import (
     PluginOutputError,
     check_point_mass_aerodynamics,
@@ -50,7 +49,9 @@ from aga_studio.trajectory.shuttle import (
     shuttle_problem,
     straight_line_guess,
 )
-from aga_studio.trajectory.verify import verify
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
 
 _BETTS = ShuttleData()
 
@@ -83,6 +84,10 @@ class ShuttleReentryStudy(Study):
     needs = (TrajectoryOptimizer, PointMassAerodynamics, PointMassHeating)
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
+        from aga_studio.trajectory.verify import verify
+
         p = self.params
         planet = context.planet
         data = ShuttleData(
@@ -177,7 +182,7 @@ def _vehicle_models(context: StudyContext, data: ShuttleData, altitudes_m: np.nd
 
 
 def _figure(trajectory: pd.DataFrame, context: StudyContext) -> None:
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     panels = (("altitude_m", 1e-3, "altitude, km"), ("speed_m_s", 1e-3, "speed, km/s"),
               ("latitude_deg", 1.0, "crossrange (latitude), deg"),

@@ -30,10 +30,9 @@ from __future__ import annotations
 import logging
 import math
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-import pandas as pd
 from pydantic import Field, model_validator
 
 from aga_studio.builtin.evaluation import build_evaluator
@@ -70,6 +69,9 @@ from aga_studio.physics.heating import W_PER_CM2
 from aga_studio.physics.mesh_io import MeshFileError, import_mesh, write_vtk
 from aga_studio.store import atomic_path
 
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    import pandas as pd
+
 #: the peak-heating arc: nodes whose stagnation q is within 1 % of its maximum
 PEAK_ARC_FRACTION = 0.99
 log = logging.getLogger("aga_studio")
@@ -79,6 +81,8 @@ REFINEMENT_COLUMNS = ("vehicle", "altitude_m", "converged", "q_limit_w_cm2", "q_
 
 
 def _read_table(path: Path, key: str) -> pd.DataFrame:
+    import pandas as pd
+
     if not path.is_file():
         raise ValueError(f"{key}: {path} not found")
     try:
@@ -188,6 +192,8 @@ class TemperaturesStudy(Study):
              TrajectoryOptimizer)
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         p = self.params
         planet = context.planet
         if p.trajectory_file is not None:
@@ -301,6 +307,8 @@ class TemperaturesStudy(Study):
                 h: np.ndarray, speed: np.ndarray, row: pd.Series, design: dict,
                 profile: pd.DataFrame, interface_m: float) -> dict:
         """The acceptance quantities of one refined vehicle."""
+        import pandas as pd
+
         t_stag = np.asarray(history.stagnation.wall_temperature_k)
         q_stag = np.asarray(history.stagnation.q_total_w_m2) / W_PER_CM2  # as the rows
         peak = int(np.argmax(t_stag))
@@ -357,6 +365,8 @@ class TemperaturesStudy(Study):
 
     @staticmethod
     def _write(context: StudyContext, histories, peaks, profiles, checks) -> None:
+        import pandas as pd
+
         context.write_table("temperature_history", pd.concat(histories, ignore_index=True),
                             HISTORY_UNITS)
         context.write_table("temperature_peaks", pd.DataFrame(peaks), PEAK_UNITS)

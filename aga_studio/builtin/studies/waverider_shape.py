@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import pandas as pd
 from pydantic import Field
 
 from aga_studio.builtin.figures import three_views
 from aga_studio.contracts import GeometryModel, PluginParams, Study, StudyContext
 from aga_studio.physics.mesh_io import mesh_lawgs_objects, write_lawgs, write_stl, write_vtk
 from aga_studio.store import atomic_path
+
+if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
+    pass
 
 MeshFormat = Literal["lawgs", "stl", "stl_ascii", "vtk"]
 
@@ -32,6 +34,8 @@ class WaveriderShapeStudy(Study):
     needs = (GeometryModel,)
 
     def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
         geometry = context.load_model(GeometryModel)
         shape = geometry.build()
         design = dict(context.config["geometry"])

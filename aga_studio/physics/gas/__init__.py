@@ -12,29 +12,24 @@ Both models offer the same methods (SI units, angles in rad):
 tables.build_tables / tables.load_or_build tabulate them once per flight condition.
 """
 
-from .equilibrium import MARS_COMPOSITION, CEAConvergenceError, CEAEquilibriumGas
-from .perfect_gas import (
-    ExpansionResult,
-    Freestream,
-    NormalShockState,
-    ObliqueShockResult,
-    PerfectGas,
-    StagnationState,
-)
-from .tables import FlowTables, TableCondition, build_tables, load_or_build
+from importlib import import_module
 
-__all__ = [
-    "MARS_COMPOSITION",
-    "CEAConvergenceError",
-    "CEAEquilibriumGas",
-    "ExpansionResult",
-    "TableCondition",
-    "FlowTables",
-    "Freestream",
-    "NormalShockState",
-    "ObliqueShockResult",
-    "PerfectGas",
-    "StagnationState",
-    "build_tables",
-    "load_or_build",
-]
+# name -> submodule; imported on first use, so that a user of the tables or of the perfect gas
+# does not pay for CEA and scipy (the equilibrium model's imports, ~0.5 s)
+_WHERE = {
+    "MARS_COMPOSITION": "equilibrium", "CEAConvergenceError": "equilibrium",
+    "CEAEquilibriumGas": "equilibrium",
+    "ExpansionResult": "perfect_gas", "Freestream": "perfect_gas",
+    "NormalShockState": "perfect_gas", "ObliqueShockResult": "perfect_gas",
+    "PerfectGas": "perfect_gas", "StagnationState": "perfect_gas",
+    "FlowTables": "tables", "TableCondition": "tables", "build_tables": "tables",
+    "load_or_build": "tables",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        return getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
