@@ -9,12 +9,17 @@ started a second interpreter (os.execv), which this baseline leaves out (it cost
 
     python benchmarks/bench_startup.py [--repeats 5]
 
+The children run without PYTHONDONTWRITEBYTECODE (which some images set): a user's interpreter
+writes the package's bytecode at its first import and reuses it, and the first of the repeats
+here writes it too, so the median is the CPU of a start-up from bytecode.
+
 Target (issue 28): <= 0.5 s CPU for --help, plugins and a config error.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import statistics
 import subprocess
@@ -35,9 +40,13 @@ EAGER = ("from aga_studio.contracts import KIND_CONTRACTS; import aga_studio.sto
 PROGRAM = "import sys; {eager}; from aga_studio.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
+#: the children's environment: bytecode written and reused, as a user's interpreter does
+CHILD_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def child_cpu_s(argv: list[str], cwd: str) -> float:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run(argv, cwd=cwd, capture_output=True, check=False)
+    subprocess.run(argv, cwd=cwd, capture_output=True, check=False, env=CHILD_ENV)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 

@@ -340,6 +340,7 @@ def test_the_failure_line_starts_a_line_of_its_own(workdir, tmp_path):
             "study.polish_evaluations=60",
             "study.iterations=30", f"run.cache_dir={tmp_path / 'cache'}", "hydra.run.dir=run"]
     env = {k: v for k, v in os.environ.items() if not k.startswith("HYDRA_")}
+    env["PYTHONDONTWRITEBYTECODE"] = "1"  # see no_bytecode_env in tests/test_reliability.py
     result = subprocess.run(args, cwd=workdir, env=env, capture_output=True, text=True,
                             timeout=300, preexec_fn=limit)
     assert result.returncode == 1, result.stderr

@@ -142,6 +142,14 @@ def test_ctrl_c_ends_the_run_in_one_line_with_exit_130_and_it_resumes_to_the_sam
 
 
 # ------------------------------------------------------------- disk full, failed runs (10.5)
+def no_bytecode_env() -> dict[str, str]:
+    """The environment of a child under a file-size limit: it must not write bytecode. Python's
+    .pyc writer does not check for a short write, which RLIMIT_FSIZE causes: it would leave a
+    truncated .pyc of the package in place ("EOFError: marshal data too short" for every later
+    interpreter that imports that module)."""
+    return {**_env(), "PYTHONDONTWRITEBYTECODE": "1"}
+
+
 def _file_size_limit(limit_bytes: int):
     def apply() -> None:  # in the child: writes past the limit fail with EFBIG (Python ignores
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit_bytes, limit_bytes))  # SIGXFSZ)
@@ -152,8 +160,9 @@ def _file_size_limit(limit_bytes: int):
 def test_a_full_disk_is_one_line_and_the_run_says_failed_then_reruns_cleanly(workdir):
     # 8 kB: Hydra's files and provenance.json (~3 kB) fit, the 12 kB flyby table does not
     full = subprocess.run([sys.executable, "-m", "aga_studio", "run", *GRAVITY_ASSIST,
-                           "hydra.run.dir=run"], cwd=workdir, env=_env(), capture_output=True,
-                          text=True, timeout=120, preexec_fn=_file_size_limit(8192))
+                           "hydra.run.dir=run"], cwd=workdir, env=no_bytecode_env(),
+                          capture_output=True, text=True, timeout=120,
+                          preexec_fn=_file_size_limit(8192))
     assert full.returncode == 1, full.stderr
     error_lines = [line for line in full.stderr.splitlines() if "aga-studio" in line]
     assert len(error_lines) == 1 and "Traceback" not in full.stderr, full.stderr
