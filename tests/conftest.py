@@ -24,6 +24,53 @@ def run_cli(*args: str, cwd: Path, python: str = sys.executable,
                           text=True, timeout=timeout, env=env)
 
 
+def run_study(study: str, *overrides: str, run_dir: Path) -> dict:
+    """`aga-studio run +study=STUDY OVERRIDES` in this process, through the Python API: the
+    configuration composed and validated as the CLI does (aga_studio.api.compose), then run by
+    the runner's own `execute` into run_dir (the same tables, provenance and lock as a CLI run).
+    Returns the provenance. For tests about what a study computes, not about the CLI: a CLI
+    subprocess spends 3-5 s of CPU importing before it does anything."""
+    from aga_studio.api import compose
+    from aga_studio.runner import execute
+
+    run = compose(study, list(overrides))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    return execute(run, run_dir, [f"+study={study}", *overrides])
+
+
+def cli_in_process(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """`aga-studio ARGS` through the CLI's own `main` in this process, from cwd, its stdout and
+    stderr captured: for a command line that the CLI refuses before Hydra starts (a bad value, a
+    file that does not load, an unusable directory) and for `check`, `results` and `report`.
+    The same code prints the same line and returns the same status as the subprocess, without
+    its 3-5 s of imports. A `run` that reaches Hydra fails the test: Hydra configures logging
+    and global state for a process, so a run that runs goes through run_cli or run_study."""
+    import contextlib
+    import io
+    from unittest import mock
+
+    from aga_studio import cli, runner
+
+    def reached_hydra() -> None:
+        raise AssertionError(f"cli_in_process: `{' '.join(args)}` got past the pre-flight; "
+                             "run it with run_cli or run_study")
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    previous = Path.cwd()
+    os.chdir(cwd)
+    try:
+        with mock.patch.object(runner, "hydra_task", reached_hydra), \
+                contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+            try:
+                status = cli.main(list(args))
+            except SystemExit as exit_:  # argparse's own refusals
+                status = exit_.code if isinstance(exit_.code, int) else 2
+    finally:
+        os.chdir(previous)
+    return subprocess.CompletedProcess(["aga-studio", *args], status, stdout.getvalue(),
+                                       stderr.getvalue())
+
+
 def make_venv(path: Path) -> Path:
     """A scratch environment layered on the one running the tests; returns its python.
 

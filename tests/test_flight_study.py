@@ -12,6 +12,10 @@ What is asserted and against what:
 - `predictor_corrector` (no plan): the same nominal and perturbed cases, against the same
   refined V_s+ and perfect-knowledge optima (solved once for both guidances);
 - bad input: a clear line and exit 2.
+
+The studies run in this process through the Python API (conftest.run_study: the same
+composition, validation and runner as `aga-studio run`); the CLI runs only where its own
+behaviour is asserted (bad input, third-party plugins installed in a scratch environment).
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from conftest import run_cli, run_study
 
 QUICK = ("trajectory.nodes=30", "run.progress=false")
 
@@ -30,11 +34,11 @@ def work(tmp_path_factory):
 
 
 def refine(work, vehicles: str, name: str):
-    result = run_cli("run", "+study=mars_refinement", f"study.vehicles=[{vehicles}]",
-                     "study.node_doubling_check=false", *QUICK,
-                     f"run.cache_dir={work / 'cache'}", f"hydra.run.dir={name}", cwd=work,
-                     timeout=900)
-    assert result.returncode == 0, result.stderr
+    # a finished run directory is not redone (the runner leaves a complete run as it is)
+    provenance = run_study("mars_refinement", f"study.vehicles=[{vehicles}]",
+                           "study.node_doubling_check=false", *QUICK,
+                           f"run.cache_dir={work / 'cache'}", run_dir=work / name)
+    assert provenance["status"] == "complete"
     return work / name
 
 
@@ -45,17 +49,23 @@ def refined(work):
 
 
 def fly(work, run, name, *overrides):
-    result = run_cli("run", "+study=mars_flight", f"study.refinement_run={run}", *QUICK,
-                     f"run.cache_dir={work / 'cache'}", f"hydra.run.dir={name}", *overrides,
-                     cwd=work, timeout=900)
-    assert result.returncode == 0, result.stderr
+    provenance = run_study("mars_flight", f"study.refinement_run={run}", *QUICK,
+                           f"run.cache_dir={work / 'cache'}", *overrides, run_dir=work / name)
+    assert provenance["status"] == "complete"
     summary = pd.read_parquet(work / name / "flight_summary.parquet").iloc[0]
     return summary, pd.read_parquet(work / name / "flight.parquet")
 
 
+@pytest.fixture(scope="module")
+def nominal_tracking(work, refined):
+    """soln3 flown by tracking in the nominal atmosphere: one run shared by the tests that
+    judge it and compare open_loop with it."""
+    return fly(work, refined, "soln3_tracking", "guidance=tracking")
+
+
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
-def test_tracking_flies_the_min_heating_vehicle_as_refined(work, refined):
-    summary, flight = fly(work, refined, "soln3_tracking", "guidance=tracking")
+def test_tracking_flies_the_min_heating_vehicle_as_refined(work, nominal_tracking):
+    summary, flight = nominal_tracking
     assert summary["outcome"] == "exited"
     assert abs(summary["v_s_plus_m_s"] - summary["v_s_plus_refined_m_s"]) < 5.0
     assert summary["peak_q_over_limit"] == pytest.approx(1.0, abs=0.01)
@@ -66,12 +76,12 @@ def test_tracking_flies_the_min_heating_vehicle_as_refined(work, refined):
 
 
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
-def test_open_loop_replay_does_not_hold_the_plan(work, refined):
+def test_open_loop_replay_does_not_hold_the_plan(work, refined, nominal_tracking):
     # The same plan replayed from the same entry: the inverted pass is unstable in altitude, and
     # the replay's own small differences from the plan (the hold at 1 Hz of a lambda the plan
     # interpolates linearly, the 30-node grid) grow into docs/studies/flight.md's failure.
     summary, flight = fly(work, refined, "soln3_open_loop", "guidance=open_loop")
-    tracked, _ = fly(work, refined, "soln3_tracking_again", "guidance=tracking")
+    tracked, _ = nominal_tracking
     assert (summary["outcome"] != "exited"
             or abs(summary["v_s_plus_m_s"] - summary["v_s_plus_refined_m_s"])
             > 10 * abs(tracked["v_s_plus_m_s"] - tracked["v_s_plus_refined_m_s"]))
