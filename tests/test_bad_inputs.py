@@ -1,7 +1,10 @@
-"""The bad inputs of issue 27's fault-injection trial, through the real CLI in a subprocess: each
-is one line on stderr with the expected exit status and no traceback, and a refused run leaves
-nothing behind. Then the tamperings and races that must be noticed (results, rerun, a disk that
-fills up: tests/test_reliability.py; two runs in one second), which run a study for real.
+"""The bad inputs of issue 27's fault-injection trial, through the CLI's own main: each is one
+line on stderr with the expected exit status and no traceback, and a refused run leaves nothing
+behind. They are refused before Hydra starts, so they run in this process
+(conftest.cli_in_process, without a subprocess's 3-5 s of imports each); one case also runs as
+a subprocess of `python -m aga_studio` and must say the same line. Then the tamperings and
+races that must be noticed (results, rerun, a disk that fills up: tests/test_reliability.py; two
+runs in one second), which run a study for real.
 
 A case is a function that writes its files into the working directory and returns the
 command line; the table gives the exit status and fragments the one line must hold.
@@ -21,7 +24,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import REPO, icosphere, run_cli
+from conftest import REPO, cli_in_process, icosphere, run_cli, run_study
 
 GRAVITY_ASSIST = "+study=mars_gravity_assist"
 DESIGN = "+study=mars_design"
@@ -197,13 +200,13 @@ CASES: dict[str, Case] = {
 }
 
 
-@pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
+@pytest.mark.slow  # the fast tier as it was (in this process now: ~1 s each)
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bad_input_is_one_line_with_its_exit_status(case, workdir):
     setup, status, fragments = CASES[case]
     argv = setup(workdir)
     before = sorted(workdir.rglob("*"))
-    result = run_cli(*argv, cwd=workdir)
+    result = cli_in_process(*argv, cwd=workdir)
     assert result.returncode == status, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -212,6 +215,21 @@ def test_bad_input_is_one_line_with_its_exit_status(case, workdir):
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
     assert sorted(workdir.rglob("*")) == before, "bad input must leave nothing behind"
+
+
+@pytest.mark.slow  # >= 3 s measured (a CLI start)
+@pytest.mark.parametrize("case", ["misspelt key", "STL facet of zero area (two coincident "
+                                  "vertices)"])
+def test_the_subprocess_says_the_same_line_as_the_cli_in_process(case, workdir):
+    # what the in-process cases above cannot see: the interpreter's start and the package's
+    # imports add nothing to stderr and keep the status (a key refused by the composition and a
+    # file refused by its loader)
+    setup, status, _ = CASES[case]
+    argv = setup(workdir)
+    in_process = cli_in_process(*argv, cwd=workdir)
+    subprocess_ = run_cli(*argv, cwd=workdir)
+    assert (subprocess_.returncode, subprocess_.stdout, subprocess_.stderr) == (
+        in_process.returncode, in_process.stdout, in_process.stderr) and status == 2
 
 
 def test_a_misspelling_is_never_hinted_as_a_plus_key():
@@ -247,10 +265,9 @@ def test_user_config_directories_are_honoured_by_the_preflight(how, workdir):
 # ------------------------------------------------------------------ results, rerun, tampering
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory) -> Path:
-    """A complete mars_gravity_assist run (about 6 s), copied by the tests that alter it."""
+    """A complete mars_gravity_assist run (in this process), copied by the tests that alter it."""
     where = tmp_path_factory.mktemp("finished")
-    result = run_cli("run", GRAVITY_ASSIST, "hydra.run.dir=run", cwd=where)
-    assert result.returncode == 0, result.stderr
+    run_study(GRAVITY_ASSIST.removeprefix("+study="), run_dir=where / "run")
     return where / "run"
 
 
@@ -271,7 +288,7 @@ def test_results_leaves_out_corrupt_and_swapped_tables_with_a_line(finished, wor
     frame = pd.read_parquet(finished / "flyby.parquet")
     frame["bending_deg"] += 1.0
     frame.to_parquet(swapped / "flyby.parquet")
-    result = run_cli("results", "sweep", "flyby", cwd=workdir)
+    result = cli_in_process("results", "sweep", "flyby", cwd=workdir)
     assert result.returncode == 0, result.stderr
     assert "Traceback" not in result.stderr
     assert "gathered jobs: 0" in result.stderr
@@ -279,7 +296,7 @@ def test_results_leaves_out_corrupt_and_swapped_tables_with_a_line(finished, wor
         line = next(x for x in result.stderr.splitlines() if x.startswith(f"left out job {job}"))
         assert "flyby.parquet is not the table its run wrote" in line and "sha256" in line
     (workdir / "sweep" / "0" / "flyby.parquet").unlink()
-    nothing = run_cli("results", "sweep", "flyby", cwd=workdir)
+    nothing = cli_in_process("results", "sweep", "flyby", cwd=workdir)
     assert nothing.returncode == 2 and len(nothing.stderr.strip().splitlines()) == 1
     assert "no complete job holds flyby.parquet" in nothing.stderr
 
@@ -290,13 +307,13 @@ def test_a_rerun_over_a_changed_table_says_so(finished, workdir):
     frame = pd.read_parquet(run / "flyby.parquet")
     frame["bending_deg"] = 99.0
     frame.to_parquet(run / "flyby.parquet")
-    result = run_cli("run", GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "flyby.parquet is not the table its run wrote" in lines[0]
     assert not (run / ".hydra").exists(), "refused before Hydra wrote into it"
-    other = run_cli("run", GRAVITY_ASSIST, "study.approach_angle_deg=100", "hydra.run.dir=run",
-                    cwd=workdir)
+    other = cli_in_process("run", GRAVITY_ASSIST, "study.approach_angle_deg=100",
+                           "hydra.run.dir=run", cwd=workdir)
     assert other.returncode == 2 and "another configuration" in other.stderr
     assert not (run / ".hydra").exists()
 
@@ -361,6 +378,6 @@ def test_checkpoints_follow_the_umask(tmp_path):
 
 def test_the_terminal_check_table_fits_100_characters(finished, workdir):
     run = _copy(finished, workdir / "run")
-    result = run_cli("check", str(run), cwd=workdir)
+    result = cli_in_process("check", str(run), cwd=workdir)
     assert result.returncode == 0, result.stdout
     assert max(len(line) for line in result.stdout.splitlines()) <= 100
