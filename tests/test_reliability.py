@@ -1,8 +1,11 @@
 """Fault injection through the real CLI: killed parents, concurrent runs, bad values, broken
 environments (read-only and full disks), corrupted caches, tampered results, broken mesh files.
 
-Every test runs `python -m aga_studio` in a subprocess on real files; faults are real signals,
-real file-size limits, real read-only mounts or permissions, real concurrent processes.
+Every fault is injected into `python -m aga_studio` in a subprocess on real files: real signals,
+real file-size limits, real read-only mounts or permissions, real concurrent processes. What only
+sets a test up (the runs that `check` then judges, the waverider's mesh files) runs in this process
+(conftest.run_study), and so do the refusals made before Hydra starts and the `check` and
+`results` commands (conftest.cli_in_process: the CLI's own main, the same line and status).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from conftest import cli_in_process, run_cli, run_study
 
 REDUCED_PARETO = ["+study=mars_pareto", "study.table_altitude_step_m=1000",
                   "study.alpha_deg=[0,3,6,10,16,30]", "run.progress=false",
@@ -164,14 +167,14 @@ def test_a_full_disk_is_one_line_and_the_run_says_failed_then_reruns_cleanly(wor
     assert "Traceback" in Path(provenance["log"]).read_text()  # the traceback is in the log
     assert not list((workdir / "run").glob("*.tmp")) and not list((workdir / "run").glob(".*tmp"))
 
-    check = run_cli("check", "run", cwd=workdir)
+    check = cli_in_process("check", "run", cwd=workdir)
     assert check.returncode == 1
     assert "failed: " in check.stdout and "File too large" in check.stdout
 
     again = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
     assert again.returncode == 0, again.stderr
     assert json.loads((workdir / "run" / "provenance.json").read_text())["status"] == "complete"
-    assert run_cli("check", "run", cwd=workdir).returncode == 0
+    assert cli_in_process("check", "run", cwd=workdir).returncode == 0
 
 
 # ---------------------------------------------------------------------- 11.4 run-dir lock
@@ -185,7 +188,7 @@ def test_a_second_run_into_a_locked_directory_is_refused_naming_the_holder(workd
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and not (lock.is_file() and lock.stat().st_size):
             time.sleep(0.05)
-        second = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=shared", cwd=workdir)
+        second = cli_in_process("run", *GRAVITY_ASSIST, "hydra.run.dir=shared", cwd=workdir)
         assert first.poll() is None, "the first run ended before the second started"
     finally:
         first.kill()
@@ -205,7 +208,7 @@ def test_the_lock_of_a_killed_holder_is_not_stale(workdir):
                                "time.sleep(120)", str(workdir / "run")],
                               stdout=subprocess.PIPE, text=True, env=_env())
     assert holder.stdout.readline().strip() == "held"
-    refused = run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
+    refused = cli_in_process("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir)
     assert refused.returncode == 2 and f"pid {holder.pid}" in refused.stderr
     holder.send_signal(signal.SIGKILL)
     holder.wait()
@@ -219,8 +222,7 @@ def ga_runs(tmp_path_factory) -> Path:
     """Two gravity-assist runs of different configurations."""
     root = tmp_path_factory.mktemp("ga")
     for name, extra in (("a", []), ("b", ["study.v_inf_minus_m_s=9000"])):
-        result = run_cli("run", *GRAVITY_ASSIST, *extra, f"hydra.run.dir={name}", cwd=root)
-        assert result.returncode == 0, result.stderr
+        run_study("mars_gravity_assist", *extra, run_dir=root / name)
     return root
 
 
@@ -233,7 +235,7 @@ def _copy_run(source: Path, target: Path) -> Path:
 
 
 def _check(run: Path) -> subprocess.CompletedProcess:
-    result = run_cli("check", str(run), cwd=run.parent)
+    result = cli_in_process("check", str(run), cwd=run.parent)
     assert "Traceback" not in result.stderr, result.stderr
     return result
 
@@ -300,7 +302,7 @@ def test_check_says_a_killed_run_never_finished(ga_runs, tmp_path):
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 def test_resume_removes_the_temporaries_a_killed_run_left(workdir):
     run = workdir / "run"
-    assert run_cli("run", *GRAVITY_ASSIST, "hydra.run.dir=run", cwd=workdir).returncode == 0
+    run_study("mars_gravity_assist", run_dir=run)  # the run a kill interrupts, set up here
     provenance = json.loads((run / "provenance.json").read_text())
     (run / "provenance.json").write_text(json.dumps({**provenance, "status": "running"}))
     leftovers = [run / ".flyby.parquet.12345.abcd1234.tmp",
@@ -322,8 +324,8 @@ def test_a_refused_sweep_writes_nothing(workdir):
                     "hydra.sweep.dir=sweep", cwd=workdir)
     assert first.returncode == 0, first.stderr
     before = {p: p.read_bytes() for p in (workdir / "sweep").rglob("*") if p.is_file()}
-    refused = run_cli("run", "-m", *GRAVITY_ASSIST, "study.v_inf_minus_m_s=8000,8500",
-                      "hydra.sweep.dir=sweep", cwd=workdir)
+    refused = cli_in_process("run", "-m", *GRAVITY_ASSIST, "study.v_inf_minus_m_s=8000,8500",
+                             "hydra.sweep.dir=sweep", cwd=workdir)
     assert refused.returncode == 2
     assert "holds results of another configuration" in refused.stderr
     after = {p: p.read_bytes() for p in (workdir / "sweep").rglob("*") if p.is_file()}
@@ -350,7 +352,7 @@ def test_a_refused_sweep_writes_nothing(workdir):
 ])
 def test_non_finite_bool_and_absurd_values_are_refused_at_validation(workdir, study, override,
                                                                       key):
-    result = run_cli("run", *study, override, "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", *study, override, "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2, result.stdout + result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0], result.stderr
@@ -362,7 +364,8 @@ def test_non_finite_bool_and_absurd_values_are_refused_at_validation(workdir, st
 def test_a_run_dir_that_is_a_file_or_under_a_file_is_one_line(workdir):
     (workdir / "taken").write_text("a file")
     for run_dir in ("taken", "taken/below"):
-        result = run_cli("run", *GRAVITY_ASSIST, f"hydra.run.dir={run_dir}", cwd=workdir)
+        result = cli_in_process("run", *GRAVITY_ASSIST, f"hydra.run.dir={run_dir}",
+                                cwd=workdir)
         assert result.returncode == 2, result.stderr
         assert len(result.stderr.strip().splitlines()) == 1, result.stderr
         assert "taken" in result.stderr and "is a file" in result.stderr
@@ -389,8 +392,8 @@ def read_only_dir(tmp_path):
 
 
 def test_a_read_only_run_dir_is_one_line(workdir, read_only_dir):
-    result = run_cli("run", *GRAVITY_ASSIST, f"hydra.run.dir={read_only_dir / 'run'}",
-                     cwd=workdir)
+    result = cli_in_process("run", *GRAVITY_ASSIST, f"hydra.run.dir={read_only_dir / 'run'}",
+                            cwd=workdir)
     assert result.returncode == 2, result.stderr
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr
     assert str(read_only_dir) in result.stderr and "not writable" in result.stderr
@@ -433,7 +436,8 @@ def test_results_leaves_out_failed_jobs_and_says_which_jobs_it_holds(workdir):
     sweep = run_cli("run", "-m", "+study=gas_tables", "study.speed_m_s=5000,1e6",
                     "run.progress=false", "hydra.sweep.dir=sweep", cwd=workdir)
     assert sweep.returncode == 1  # job 1: CEA does not converge at 1000 km/s
-    gathered = run_cli("results", "sweep", "normal_shock", "--out", "all.parquet", cwd=workdir)
+    gathered = cli_in_process("results", "sweep", "normal_shock", "--out", "all.parquet",
+                              cwd=workdir)
     assert gathered.returncode == 0, gathered.stderr
     assert "gathered jobs: 0" in gathered.stderr
     assert "left out job 1: failed: " in gathered.stderr and "converge" in gathered.stderr
@@ -442,8 +446,8 @@ def test_results_leaves_out_failed_jobs_and_says_which_jobs_it_holds(workdir):
     from aga_studio.store import table_provenance
     assert table_provenance(workdir / "all.parquet")["jobs"] == ["0"]
 
-    with_incomplete = run_cli("results", "sweep", "normal_shock", "--include-incomplete",
-                              cwd=workdir)
+    with_incomplete = cli_in_process("results", "sweep", "normal_shock",
+                                     "--include-incomplete", cwd=workdir)
     assert with_incomplete.returncode == 0  # job 1 failed before writing any table
     assert "left out job 1: failed, no normal_shock.parquet" in with_incomplete.stderr
 
@@ -451,11 +455,9 @@ def test_results_leaves_out_failed_jobs_and_says_which_jobs_it_holds(workdir):
 # ------------------------------------------------------------------------ 11.8 mesh files
 @pytest.fixture(scope="module")
 def shape_files(tmp_path_factory) -> Path:
-    """A waverider's shape.stl (binary), shape_ascii.stl and shape.wgs from the CLI."""
+    """A waverider's shape.stl (binary), shape_ascii.stl and shape.wgs from the study."""
     work = tmp_path_factory.mktemp("shape")
-    result = run_cli("run", "+study=waverider_shape", "study.mesh_formats=[lawgs,stl,stl_ascii]",
-                     "hydra.run.dir=run", cwd=work)
-    assert result.returncode == 0, result.stderr
+    run_study("waverider_shape", "study.mesh_formats=[lawgs,stl,stl_ascii]", run_dir=work / "run")
     return work / "run"
 
 
@@ -467,7 +469,7 @@ def _ascii_facets(text: str) -> tuple[list[str], list[list[str]]]:
 
 
 def _mesh_run(workdir: Path, path: Path) -> subprocess.CompletedProcess:
-    return run_cli("run", "+study=waverider_shape", "geometry=mesh_file",
+    return cli_in_process("run", "+study=waverider_shape", "geometry=mesh_file",
                    f"geometry.path={path}", "hydra.run.dir=run", cwd=workdir)
 
 
@@ -537,7 +539,7 @@ def test_an_open_lawgs_body_is_refused_naming_the_object(shape_files, workdir):
 
 
 def test_mesh_file_without_a_path_says_so(workdir):
-    result = run_cli("run", "+study=waverider_shape", "geometry=mesh_file", cwd=workdir)
+    result = cli_in_process("run", "+study=waverider_shape", "geometry=mesh_file", cwd=workdir)
     assert result.returncode == 2
     assert result.stderr.strip() == ("aga-studio: error: geometry.path: required value is not "
                                      "set; add geometry.path=VALUE")
@@ -546,7 +548,8 @@ def test_mesh_file_without_a_path_says_so(workdir):
 def test_a_designs_csv_that_is_not_utf8_names_file_and_line(workdir):
     path = workdir / "designs.csv"
     path.write_bytes(b"length_m,width_m\n17,5\n17,\xff\n")
-    result = run_cli("run", "+study=mars_design", f"study.designs_csv={path}", cwd=workdir)
+    result = cli_in_process("run", "+study=mars_design", f"study.designs_csv={path}",
+                            cwd=workdir)
     assert result.returncode == 2
     assert f"{path}:3: designs file is not UTF-8" in result.stderr
 
