@@ -21,7 +21,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from tests.conftest import run_cli
+from tests.conftest import cli_in_process, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 MASS_PER_AREA_KG_M2 = 300.0
@@ -104,10 +104,10 @@ def independent_optimum(cl_max: float, intervals: int = 200) -> dict:
             "max_abs_cl": float(np.max(np.abs(solution.value(cl))))}
 
 
-def _run(tmp_path: Path, *extra: str) -> tuple[object, Path]:
+def _run(tmp_path: Path, *extra: str, cli=run_cli) -> tuple[object, Path]:
     run_dir = tmp_path / "run"
-    result = run_cli("run", *POINT_MASS, *extra, f"hydra.run.dir={run_dir}",
-                     f"run.cache_dir={tmp_path / 'cache'}", cwd=tmp_path)
+    result = cli("run", *POINT_MASS, *extra, f"hydra.run.dir={run_dir}",
+                 f"run.cache_dir={tmp_path / 'cache'}", cwd=tmp_path)
     return result, run_dir
 
 
@@ -151,7 +151,7 @@ def test_parabolic_polar_at_mars_matches_an_independent_transcription(tmp_path, 
     assert "gas" not in log.lower() and "mesh" not in log.lower()
 
 
-@pytest.mark.slow  # >= 3 s measured (fast tier, this 2-core machine, 2026-12-21)
+@pytest.mark.slow  # the fast tier as it was (in this process now: ~1 s each)
 @pytest.mark.parametrize(("override", "key"), [
     ("study.mass_per_area_kg_m2=0", "study.mass_per_area_kg_m2"),
     ("study.mass_per_area_kg_m2=-5", "study.mass_per_area_kg_m2"),
@@ -166,16 +166,17 @@ def test_parabolic_polar_at_mars_matches_an_independent_transcription(tmp_path, 
     ("+point_mass_heating=betts_heating", "point_mass_heating"),
 ])
 def test_bad_point_mass_input_is_one_line_naming_the_key(tmp_path, override, key):
-    result, _ = _run(tmp_path, *VEHICLE, "study.q_max_w_cm2=none", override)
+    # refused before Hydra starts: the CLI's own main in this process (conftest.cli_in_process)
+    result, _ = _run(tmp_path, *VEHICLE, "study.q_max_w_cm2=none", override, cli=cli_in_process)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0] and "Traceback" not in result.stderr, \
         result.stderr
 
 
-@pytest.mark.slow  # >= 3 s measured (fast tier, this 2-core machine, 2026-12-21)
+@pytest.mark.slow  # the fast tier as it was (in this process now: ~1 s)
 def test_point_mass_keys_are_refused_for_a_waverider(tmp_path):
-    result = run_cli("run", "+study=mars_refinement", "study.mass_per_area_kg_m2=300",
+    result = cli_in_process("run", "+study=mars_refinement", "study.mass_per_area_kg_m2=300",
                      f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
     assert result.returncode == 2
     assert "study.mass_per_area_kg_m2" in result.stderr and "point-mass" in result.stderr
