@@ -2,7 +2,11 @@
 baseline (this project's CI regression check), a rerun that recomputes nothing, the report in a
 real headless Chromium, `check --against` failing precisely for each kind of difference, the
 JUnit file against the common JUnit XML schema, and a failing stage followed by a rerun that
-continues from it."""
+continues from it.
+
+The pipeline runs are CLI subprocesses; `check`, `report` and the refusals made before Hydra
+starts run through the CLI's own main in this process (conftest.cli_in_process: the same output
+and status without a subprocess's 3-5 s of imports each)."""
 
 from __future__ import annotations
 
@@ -19,7 +23,7 @@ from browser import Browser, chromium_path
 from junit_schema import junit_schema, validate_junit
 
 from aga_studio.store import file_sha256, read_provenance, table_provenance, write_json, write_table
-from conftest import run_cli
+from conftest import cli_in_process, run_cli
 
 #: slow: the full suite only (the README's test command), not the fast tier;
 #: the quick paper profile, run twice (minutes)
@@ -86,8 +90,8 @@ def test_quick_profile_agrees_with_the_shipped_baseline(quick, tmp_path):
     the baseline with tests/baselines/regenerate.py when a change does so on purpose."""
     work, run, _, _ = quick
     junit = tmp_path / "check.xml"
-    result = run_cli("check", str(run), "--against", str(BASELINE), "--junit", str(junit),
-                     cwd=work)
+    result = cli_in_process("check", str(run), "--against", str(BASELINE), "--junit", str(junit),
+                            cwd=work)
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-2000:]
     assert "regressed" in result.stdout
     _assert_junit_structure(junit, run)
@@ -104,17 +108,17 @@ def test_a_second_run_on_this_machine_is_bit_identical(quick, tmp_path):
     second = run_cli("run", *QUICK, f"hydra.run.dir={tmp_path / 'again'}",
                      f"run.cache_dir={work / 'cache'}", cwd=work, timeout=600)
     assert second.returncode == 0, second.stderr[-3000:]
-    exact = run_cli("check", str(tmp_path / "again"), "--against", str(run), "--exact",
-                    cwd=work)
+    exact = cli_in_process("check", str(tmp_path / "again"), "--against", str(run), "--exact",
+                           cwd=work)
     assert exact.returncode == 0, exact.stdout[-3000:]
     copy = _copy(run, tmp_path / "nudged")
     selected = pd.read_parquet(copy / "pareto" / "selected.parquet")
     selected.loc[0, "width_m"] = np.nextafter(selected.loc[0, "width_m"], np.inf)
     _rewrite(copy / "pareto", "selected", selected)
-    nudged = run_cli("check", str(copy), "--against", str(run), "--exact", cwd=work)
+    nudged = cli_in_process("check", str(copy), "--against", str(run), "--exact", cwd=work)
     assert nudged.returncode == 1
     assert "FAIL pareto/selected.width_m: row 0: " in nudged.stdout
-    assert run_cli("check", str(copy), "--against", str(run), cwd=work).returncode == 0
+    assert cli_in_process("check", str(copy), "--against", str(run), cwd=work).returncode == 0
 
 
 def _assert_junit_structure(path: Path, run: Path) -> None:
@@ -161,7 +165,7 @@ def test_report_is_rebuilt_from_the_stored_tables(quick):
     work, run, _, _ = quick
     (run / "report.md").unlink()
     (run / "report.html").unlink()
-    result = run_cli("report", str(run), cwd=work)
+    result = cli_in_process("report", str(run), cwd=work)
     assert result.returncode == 0, result.stderr
     text = (run / "report.md").read_text()
     summary = re.search(r"Summary: (\d+) of (\d+) paper references pass", text)
@@ -207,8 +211,8 @@ def test_check_against_itself_passes_and_a_perturbed_table_fails_precisely(quick
     work, run, _, _ = quick
     copy = _copy(run, tmp_path)
     same_junit = tmp_path / "same.xml"
-    same = run_cli("check", str(copy), "--against", str(run), "--junit", str(same_junit),
-                   cwd=work)
+    same = cli_in_process("check", str(copy), "--against", str(run), "--junit", str(same_junit),
+                          cwd=work)
     assert same.returncode == 0, same.stdout[-2000:]
     same_cases = validate_junit(same_junit).get("tests")
     pareto = pd.read_parquet(copy / "pareto" / "pareto.parquet")
@@ -216,7 +220,8 @@ def test_check_against_itself_passes_and_a_perturbed_table_fails_precisely(quick
     pareto.loc[2, "v_s_plus_m_s"] = original * (1 + 1e-5)  # beyond pareto.*: relative 1e-6
     _rewrite(copy / "pareto", "pareto", pareto)
     junit = tmp_path / "check.xml"
-    result = run_cli("check", str(copy), "--against", str(run), "--junit", str(junit), cwd=work)
+    result = cli_in_process("check", str(copy), "--against", str(run), "--junit", str(junit),
+                            cwd=work)
     assert result.returncode == 1
     line = next(x for x in result.stdout.splitlines() if x.startswith("FAIL"))
     assert line.startswith("FAIL pareto/pareto.v_s_plus_m_s: row 2: ")
@@ -238,7 +243,7 @@ def test_check_against_fails_for_a_missing_column_and_an_added_row(quick, tmp_pa
     table2 = pd.read_parquet(copy / "table2" / "table2.parquet")
     _rewrite(copy / "table2", "table2", pd.concat([table2, table2.iloc[[0]]],
                                                   ignore_index=True))
-    result = run_cli("check", str(copy), "--against", str(run), cwd=work)
+    result = cli_in_process("check", str(copy), "--against", str(run), cwd=work)
     assert result.returncode == 1
     assert ("FAIL gravity_assist/flyby: column 'bending_deg' is missing (the baseline has it)"
             in result.stdout)
@@ -252,7 +257,8 @@ def test_check_against_fails_for_an_incomplete_run(quick, tmp_path):
     provenance = read_provenance(copy / "pareto")
     write_json(copy / "pareto" / "provenance.json", {**provenance, "status": "running"})
     junit = tmp_path / "check.xml"
-    result = run_cli("check", str(copy), "--against", str(run), "--junit", str(junit), cwd=work)
+    result = cli_in_process("check", str(copy), "--against", str(run), "--junit", str(junit),
+                            cwd=work)
     assert result.returncode == 1
     assert (f"FAIL run {copy / 'pareto'} is incomplete (status: running, killed before it "
             "finished)") in result.stdout
@@ -261,14 +267,14 @@ def test_check_against_fails_for_an_incomplete_run(quick, tmp_path):
 
 
 def test_unknown_stage_or_profile_is_one_line_and_exit_2(tmp_path):
-    result = run_cli("run", *QUICK, "study.stages=[gravity_assist,nope]", "hydra.run.dir=x",
-                     cwd=tmp_path)
+    result = cli_in_process("run", *QUICK, "study.stages=[gravity_assist,nope]",
+                            "hydra.run.dir=x", cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
         "aga-studio: error: study: stages: unknown nope; available: gravity_assist, "
         "parametric, table2, pareto, refinement, temperatures"]
-    profile = run_cli("run", "+study=paper", "study.profile=fast", "hydra.run.dir=y",
-                      cwd=tmp_path)
+    profile = cli_in_process("run", "+study=paper", "study.profile=fast", "hydra.run.dir=y",
+                             cwd=tmp_path)
     assert profile.returncode == 2 and profile.stderr.strip().splitlines() == [
         "aga-studio: error: study.profile: Input should be 'full' or 'quick', found 'fast'"]
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()  # nothing written
