@@ -1,6 +1,10 @@
-"""The mars_pareto study through the real CLI, reduced: tables, figures, the default optimizer
-(SMS-EMOA) and NSGA-II (the paper's swarm: tests/test_paper.py's quick pipeline), and a
-killed-and-resumed run that ends with exactly the uninterrupted front."""
+"""The mars_pareto study, reduced: tables, figures, the default optimizer (SMS-EMOA) and NSGA-II
+(the paper's swarm: tests/test_paper.py's quick pipeline), and a killed-and-resumed run that ends
+with exactly the uninterrupted front.
+
+The run that is killed is a real CLI subprocess (SIGKILL); the others run in this process through
+the Python API (conftest.run_study: the runner of `aga-studio run`, its tables and checkpoints),
+which spares each the 3-5 s of a subprocess's imports."""
 
 import os
 import signal
@@ -17,7 +21,7 @@ from optuna.storages.journal import JournalFileBackend
 
 from aga_studio.api import compose, design_evaluator
 from aga_studio.optim.state import load_state
-from conftest import run_cli
+from conftest import run_study
 
 #: slow: the full suite only (the README's test command), not the fast tier;
 #: reduced pareto runs, killed and resumed
@@ -35,11 +39,9 @@ def cache(tmp_path_factory):
 
 
 def test_reduced_run_writes_front_selection_history_and_figures(workdir, cache):
-    result = run_cli("run", *REDUCED, *SMALL_POPULATION, "study.iterations=4",
-                     f"run.cache_dir={cache}", "study.polish_evaluations=120",
-                     "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
     run = workdir / "run"
+    run_study("mars_pareto", *REDUCED[1:], *SMALL_POPULATION, "study.iterations=4",
+              f"run.cache_dir={cache}", "study.polish_evaluations=120", run_dir=run)
     pareto = pd.read_parquet(run / "pareto.parquet")
     assert len(pareto) >= 3 and pareto.feasible.all()
     for column in ("length_m", "altitude_m", "v_s_plus_m_s", "q_stag_w_cm2", "bending_deg",
@@ -77,10 +79,9 @@ def test_reduced_run_writes_front_selection_history_and_figures(workdir, cache):
 
 
 def test_nsga2_keeps_an_optuna_storage_that_optuna_opens(workdir, cache):
-    result = run_cli("run", *REDUCED, "optimizer=nsga2", "optimizer.population=12",
-                     "optimizer.journal=true", "study.iterations=3", f"run.cache_dir={cache}",
-                     "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_pareto", *REDUCED[1:], "optimizer=nsga2", "optimizer.population=12",
+              "optimizer.journal=true", "study.iterations=3", f"run.cache_dir={cache}",
+              run_dir=workdir / "run")
     storage = JournalStorage(JournalFileBackend(str(workdir / "run" / "optimizer_state"
                                                     / "optuna.log")))
     names = optuna.get_all_study_names(storage)
@@ -94,10 +95,8 @@ def test_killed_and_resumed_run_and_one_worker_give_the_uninterrupted_front(work
     is pinned to one thread in this process as in the workers)."""
     args = [*REDUCED, *SMALL_POPULATION, "study.iterations=7", "study.polish_evaluations=60",
             f"run.cache_dir={cache}"]
-    whole = run_cli("run", *args, "hydra.run.dir=whole", cwd=workdir)  # 2 workers (the study's)
-    assert whole.returncode == 0, whole.stderr
-    serial = run_cli("run", *args, "run.workers=1", "hydra.run.dir=serial", cwd=workdir)
-    assert serial.returncode == 0, serial.stderr
+    run_study("mars_pareto", *args[1:], run_dir=workdir / "whole")  # 2 workers (the study's)
+    run_study("mars_pareto", *args[1:], "run.workers=1", run_dir=workdir / "serial")
     for table in ("pareto", "history", "selected", "population"):
         pd.testing.assert_frame_equal(pd.read_parquet(workdir / "serial" / f"{table}.parquet"),
                                       pd.read_parquet(workdir / "whole" / f"{table}.parquet"),
@@ -125,8 +124,7 @@ def test_killed_and_resumed_run_and_one_worker_give_the_uninterrupted_front(work
     assert 3 <= iteration < 7
     assert not (workdir / "killed" / "pareto.parquet").exists()
 
-    resumed = run_cli("run", *args, "run.resume=true", "hydra.run.dir=killed", cwd=workdir)
-    assert resumed.returncode == 0, resumed.stderr
+    run_study("mars_pareto", *args[1:], "run.resume=true", run_dir=workdir / "killed")
     for table in ("pareto", "history", "selected"):
         pd.testing.assert_frame_equal(pd.read_parquet(workdir / "killed" / f"{table}.parquet"),
                                       pd.read_parquet(workdir / "whole" / f"{table}.parquet"),
