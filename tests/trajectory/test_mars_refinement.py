@@ -1,13 +1,18 @@
-"""The mars_refinement and shuttle_reentry studies through the real CLI: Table 3 and Betts'
-optimum as declared references, the independent verification, SLSQP against IPOPT, failures as
-rows, and bad input refused before anything is written."""
+"""The mars_refinement and shuttle_reentry studies: Table 3 and Betts' optimum as declared
+references (`aga-studio check`), the independent verification, SLSQP against IPOPT, failures as
+rows, and bad input refused before anything is written.
+
+The studies run in this process through the Python API (conftest.run_study: the composition,
+validation and runner of `aga-studio run`), and `check` and the refusals made before Hydra starts
+through the CLI's own main (conftest.cli_in_process): none of these tests is about the
+subprocess, each of which would cost 3-5 s of imports."""
 
 import json
 
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from conftest import cli_in_process, run_study
 
 #: slow: the full suite only (the README's test command), not the fast tier;
 #: IPOPT refinements of Mars vehicles
@@ -23,9 +28,8 @@ def cache(tmp_path_factory):
 def refinement(tmp_path_factory, cache):
     """The default study: Table 2's three vehicles, IPOPT on 100 nodes, node doubling."""
     work = tmp_path_factory.mktemp("refinement")
-    result = run_cli("run", "+study=mars_refinement", "run.progress=false",
-                     f"run.cache_dir={cache}", "hydra.run.dir=run", cwd=work, timeout=900)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_refinement", "run.progress=false", f"run.cache_dir={cache}",
+              run_dir=work / "run")
     return work / "run"
 
 
@@ -34,7 +38,7 @@ def test_default_refinement_passes_every_declared_reference(refinement):
     # limit (+0.1 %) on the dense grid with the heating plugin; near-max L/D in the bulk; the
     # min-heating vehicle's limit binds before its lowest point; DOP853 segment errors < 1e-6;
     # node doubling < 0.05 % (studies/mars_refinement.yaml).
-    result = run_cli("check", str(refinement), cwd=refinement.parent)
+    result = cli_in_process("check", str(refinement), cwd=refinement.parent)
     assert result.returncode == 0, result.stdout + result.stderr
     assert " 0 failed" in result.stdout
 
@@ -62,12 +66,10 @@ def test_slsqp_and_ipopt_reach_the_same_mars_optimum(tmp_path, cache):
     # last-bit change of the polar, while 24 converge in ~20 iterations, 0.0004 m/s apart)
     values = {}
     for solver in ("ipopt", "slsqp"):
-        result = run_cli("run", "+study=mars_refinement", "run.progress=false",
-                         f"run.cache_dir={cache}", f"hydra.run.dir={solver}",
-                         "study.vehicles=[soln3]", "study.node_doubling_check=false",
-                         "trajectory.nodes=24", f"trajectory.solver={solver}", cwd=tmp_path,
-                         timeout=900)
-        assert result.returncode == 0, result.stderr
+        run_study("mars_refinement", "run.progress=false", f"run.cache_dir={cache}",
+                  "study.vehicles=[soln3]", "study.node_doubling_check=false",
+                  "trajectory.nodes=24", f"trajectory.solver={solver}",
+                  run_dir=tmp_path / solver)
         row = pd.read_parquet(tmp_path / solver / "refinement.parquet").iloc[0]
         assert row.converged, row.message
         values[solver] = row.v_s_plus_m_s
@@ -85,11 +87,10 @@ def test_refines_the_selection_of_a_pareto_run(tmp_path, cache):
     selected = shipped.drop(columns="vehicle").assign(
         label=["max_velocity", "intermediate", "min_heating"])
     selected.to_parquet(pareto / "selected.parquet")
-    result = run_cli("run", "+study=mars_refinement", "run.progress=false",
-                     f"run.cache_dir={cache}", "hydra.run.dir=run", f"study.pareto_run={pareto}",
-                     "study.vehicles=[min_heating]", "study.node_doubling_check=false",
-                     "trajectory.nodes=40", cwd=tmp_path, timeout=900)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_refinement", "run.progress=false", f"run.cache_dir={cache}",
+              f"study.pareto_run={pareto}", "study.vehicles=[min_heating]",
+              "study.node_doubling_check=false", "trajectory.nodes=40",
+              run_dir=tmp_path / "run")
     row = pd.read_parquet(tmp_path / "run" / "refinement.parquet").iloc[0]
     assert row.vehicle == "min_heating" and row.converged
     assert row.q_limit_w_cm2 == pytest.approx(shipped.q_stag_w_cm2.iloc[2])
@@ -101,11 +102,9 @@ def test_an_unattainable_heating_limit_is_a_row_not_a_crash(tmp_path, cache):
     design = ["+design.length_m=20", "+design.width_m=10", "+design.theta_deg=4.1",
               "+design.delta_deg=6", "+design.m=0.54", "+design.n=0.9", "+design.nose_radius_m=0.3",
               "+design.altitude_m=40000"]
-    result = run_cli("run", "+study=mars_refinement", "run.progress=false",
-                     f"run.cache_dir={cache}", "hydra.run.dir=run", *design,
-                     "study.q_max_w_cm2=20", "study.node_doubling_check=false", cwd=tmp_path,
-                     timeout=900)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_refinement", "run.progress=false", f"run.cache_dir={cache}", *design,
+              "study.q_max_w_cm2=20", "study.node_doubling_check=false",
+              run_dir=tmp_path / "run")
     row = pd.read_parquet(tmp_path / "run" / "refinement.parquet").iloc[0]
     assert row.vehicle == "design" and not row.converged and row.message
 
@@ -117,8 +116,8 @@ def test_an_unattainable_heating_limit_is_a_row_not_a_crash(tmp_path, cache):
     ("study.pareto_run=.", "study"),
 ])
 def test_bad_input_is_refused_before_anything_is_written(tmp_path, override, key):
-    result = run_cli("run", "+study=mars_refinement", override, "hydra.run.dir=run",
-                     cwd=tmp_path)
+    result = cli_in_process("run", "+study=mars_refinement", override, "hydra.run.dir=run",
+                            cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0] and "Traceback" not in result.stderr
@@ -126,10 +125,8 @@ def test_bad_input_is_refused_before_anything_is_written(tmp_path, override, key
 
 
 def test_shuttle_study_passes_bettss_references(tmp_path):
-    result = run_cli("run", "+study=shuttle_reentry", "run.progress=false", "hydra.run.dir=run",
-                     cwd=tmp_path, timeout=900)
-    assert result.returncode == 0, result.stderr
-    check = run_cli("check", "run", cwd=tmp_path)
+    run_study("shuttle_reentry", "run.progress=false", run_dir=tmp_path / "run")
+    check = cli_in_process("check", "run", cwd=tmp_path)
     assert check.returncode == 0, check.stdout + check.stderr
     solution = pd.read_parquet(tmp_path / "run" / "solution.parquet")
     assert set(solution.case) == {"no heating limit", "q <= 70"}
