@@ -197,14 +197,17 @@ def test_a_guidance_that_misbehaves_is_an_outcome_row(work, refined, tmp_path_fa
     python = make_venv(root / "venv")
     shutil.copytree(REPO / "tests" / "data" / "bad_guidance", root / "bad_guidance")
     pip_install(python, str(root / "bad_guidance"))
-    for plugin, reason in (("nan_after_50s", "not finite"),
-                           ("beyond_the_limit", "beyond the vehicle's limit")):
-        result = run_cli("run", "+study=mars_flight", f"study.refinement_run={refined}",
-                         "guidance=open_loop", f"guidance.plugin={plugin}", *QUICK,
-                         f"run.cache_dir={work / 'cache'}", f"hydra.run.dir=bad_{plugin}",
-                         cwd=work, python=str(python), timeout=900)
-        assert result.returncode == 0, result.stderr
-        summary = pd.read_parquet(work / f"bad_{plugin}" / "flight_summary.parquet").iloc[0]
+    plugins = {"nan_after_50s": "not finite", "beyond_the_limit": "beyond the vehicle's limit"}
+    # both plugins in one multirun (one interpreter start): jobs 0, 1 in the sweep's order
+    result = run_cli("run", "-m", "+study=mars_flight", f"study.refinement_run={refined}",
+                     "guidance=open_loop", f"guidance.plugin={','.join(plugins)}", *QUICK,
+                     f"run.cache_dir={work / 'cache'}", "hydra.sweep.dir=bad_guidance",
+                     cwd=work, python=str(python), timeout=900)
+    assert result.returncode == 0, result.stderr
+    for job, (plugin, reason) in enumerate(plugins.items()):
+        summary = pd.read_parquet(work / "bad_guidance" / str(job)
+                                  / "flight_summary.parquet").iloc[0]
+        assert summary["guidance"] == plugin  # the job is the plugin's
         assert summary["outcome"] == "invalid_command"
         assert reason in summary["reason"]
 
