@@ -7,7 +7,12 @@ seconds) flown with V_inf- = 9 km/s instead of the paper's 10: its Table 3 refer
 they should. Each tampering tries to make them pass. A standalone check catches every one but a
 consistent forgery (tables, their metadata and provenance.json rewritten together), which only a
 trusted baseline can catch (docs/reliability.md says so). Also here: a reference without `kind`
-is refused before the run, and a run no study reference applies to is not failed for it."""
+is refused before the run, and a run no study reference applies to is not failed for it.
+
+The runs are made in this process through the Python API (conftest.run_study: the runner of
+`aga-studio run`, the same tables and provenance, overrides included), and `check` and the
+refusals made before Hydra starts run through the CLI's own main (conftest.cli_in_process): the
+verdicts are the CLI's, without a subprocess's 3-5 s of imports for each."""
 
 from __future__ import annotations
 
@@ -31,7 +36,7 @@ from aga_studio.store import (  # noqa: E402
     write_json,
     write_table,
 )
-from conftest import run_cli  # noqa: E402
+from conftest import cli_in_process, run_study  # noqa: E402
 
 GA = ["+study=mars_gravity_assist", "run.progress=false"]
 #: what makes the run fail its references: V_inf- 9 km/s (the paper's is 10 km/s)
@@ -52,8 +57,7 @@ def runs(tmp_path_factory):
     for name, overrides in (("baseline", FAILING), ("loosened", [*FAILING, *LOOSE]),
                             ("emptied", [*FAILING, "references=[]"]),
                             ("shape_baseline", ["+study=waverider_shape", "run.progress=false"])):
-        result = run_cli("run", *overrides, f"hydra.run.dir={name}", cwd=work)
-        assert result.returncode == 0, result.stderr[-2000:]
+        run_study(overrides[0].removeprefix("+study="), *overrides[1:], run_dir=work / name)
     return work
 
 
@@ -174,24 +178,25 @@ def test_tampering_matrix(runs, tmp_path, tampering):
     if tamper is not None:
         tamper(run)
     baseline = runs / ("shape_baseline" if source == "shape_baseline" else "baseline")
-    check = run_cli("check", str(run), cwd=runs)
+    check = cli_in_process("check", str(run), cwd=runs)
     assert check.returncode == standalone, check.stdout[-3000:] + check.stderr[-1000:]
     assert found in " ".join(check.stdout.split()), check.stdout[-3000:]  # wrapped at 100
     assert _result(check.stdout, "V_s+") == v_s_plus, check.stdout[-3000:]
     assert "Traceback" not in check.stdout + check.stderr
-    compared = run_cli("check", str(run), "--against", str(baseline), cwd=runs)
+    compared = cli_in_process("check", str(run), "--against", str(baseline), cwd=runs)
     assert compared.returncode == against, compared.stdout[-3000:] + compared.stderr[-1000:]
     assert "Traceback" not in compared.stdout + compared.stderr
 
 
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 def test_a_reference_without_kind_is_refused_before_the_run(tmp_path):
-    result = run_cli("run", *GA, "~references.0.kind", "hydra.run.dir=x", cwd=tmp_path)
+    result = cli_in_process("run", *GA, "~references.0.kind", "hydra.run.dir=x", cwd=tmp_path)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
         "aga-studio: error: references.0.kind: required key is missing"]
     assert not (tmp_path / "x").exists()
-    wrong = run_cli("run", *GA, "references.0.kind=papr", "hydra.run.dir=x", cwd=tmp_path)
+    wrong = cli_in_process("run", *GA, "references.0.kind=papr", "hydra.run.dir=x",
+                           cwd=tmp_path)
     assert wrong.returncode == 2 and wrong.stderr.strip().splitlines() == [
         "aga-studio: error: references.0.kind: Input should be 'paper', 'published', 'derived', "
         "'consistency' or 'limit', found 'papr'"]
@@ -223,12 +228,10 @@ def test_a_run_no_study_reference_applies_to_passes_and_names_what_it_did_not_ch
     """mars_refinement's references name Table 2's vehicles soln1-3; a run of another vehicle is
     not failed for them: each is listed as not checked, and the run's integrity is checked."""
     (tmp_path / "mine.csv").write_text(OWN_VEHICLE)
-    result = run_cli("run", "+study=mars_refinement", f"study.vehicles_csv={tmp_path / 'mine.csv'}",
-                     "study.node_doubling_check=false", "trajectory.nodes=30", "run.progress=false",
-                     "hydra.run.dir=mine", f"run.cache_dir={tmp_path / 'cache'}", cwd=tmp_path,
-                     timeout=600)
-    assert result.returncode == 0, result.stderr[-2000:]
-    check = run_cli("check", "mine", cwd=tmp_path)
+    run_study("mars_refinement", f"study.vehicles_csv={tmp_path / 'mine.csv'}",
+              "study.node_doubling_check=false", "trajectory.nodes=30", "run.progress=false",
+              f"run.cache_dir={tmp_path / 'cache'}", run_dir=tmp_path / "mine")
+    check = cli_in_process("check", "mine", cwd=tmp_path)
     assert check.returncode == 0, check.stdout[-3000:]
     lines = check.stdout.strip().splitlines()
     text = " ".join(check.stdout.split())  # the closing lines are wrapped at 100 characters
