@@ -27,7 +27,7 @@ from aga_studio.physics import thermal
 from aga_studio.physics.mesh import LEADING_EDGE, LOWER, NOSE, PanelMesh
 from aga_studio.physics.mesh_io import LawgsObject, write_lawgs
 from aga_studio.physics.waverider import build_waverider
-from conftest import run_cli
+from conftest import cli_in_process, run_cli, run_study
 
 #: slow: the full suite only (the README's test command), not the fast tier;
 #: refinements of Table 2's vehicles
@@ -204,6 +204,10 @@ def test_meshes_without_the_regions_are_refused(soln1_mesh):
 
 
 # --- the study through the real CLI ---------------------------------------------------------------
+# The runs whose tables are judged go through the Python API in this process (conftest.run_study:
+# the runner of `aga-studio run`), `check` and the refusals made before Hydra starts through the
+# CLI's own main (conftest.cli_in_process); the resumed run and the refusals made while the study
+# runs are CLI subprocesses.
 @pytest.fixture(scope="module")
 def work(tmp_path_factory):
     return tmp_path_factory.mktemp("temperatures")
@@ -213,15 +217,13 @@ def work(tmp_path_factory):
 def temperatures_run(work):
     """One real run: the refinement of soln 1 and soln 3 in the study itself, then the
     temperatures (the refinement is the expensive part: done once per test session)."""
-    result = run_cli("run", "+study=mars_temperatures", "study.vehicles=[soln1,soln3]",
-                     "run.progress=false", f"run.cache_dir={work / 'cache'}",
-                     "hydra.run.dir=refined", cwd=work, timeout=900)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_temperatures", "study.vehicles=[soln1,soln3]", "run.progress=false",
+              f"run.cache_dir={work / 'cache'}", run_dir=work / "refined")
     return work / "refined"
 
 
 def test_check_passes_every_declared_reference(temperatures_run):
-    result = run_cli("check", str(temperatures_run), cwd=temperatures_run.parent)
+    result = cli_in_process("check", str(temperatures_run), cwd=temperatures_run.parent)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "16 passed, 0 failed" in result.stdout
 
@@ -258,11 +260,9 @@ def test_tables_figures_and_surface_fields(temperatures_run):
 
 
 def test_reading_the_refinement_run_gives_the_same_temperatures(temperatures_run, work):
-    result = run_cli("run", "+study=mars_temperatures",
-                     f"study.refinement_run={temperatures_run}", "study.figure_vehicles=all",
-                     "study.field_times_s=[50,300]", "run.progress=false",
-                     f"run.cache_dir={work / 'cache'}", "hydra.run.dir=reread", cwd=work)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_temperatures", f"study.refinement_run={temperatures_run}",
+              "study.figure_vehicles=all", "study.field_times_s=[50,300]", "run.progress=false",
+              f"run.cache_dir={work / 'cache'}", run_dir=work / "reread")
     again = pd.read_parquet(work / "reread" / "temperature_history.parquet")
     first = pd.read_parquet(temperatures_run / "temperature_history.parquet")
     pd.testing.assert_frame_equal(again, first)
@@ -276,14 +276,10 @@ def test_glide_history_of_mars_design_gives_its_wall_temperature(work):
     # one design syntax for both studies: +design.NAME=VALUE
     design = [f"+design.{k}={v}" for k, v in SOLN1.items()] + ["+design.altitude_m=30000"]
     common = ["run.progress=false", f"run.cache_dir={work / 'cache'}"]
-    glide = run_cli("run", "+study=mars_design", *design, *common, "hydra.run.dir=glide",
-                    cwd=work)
-    assert glide.returncode == 0, glide.stderr
-    result = run_cli("run", "+study=mars_temperatures",
-                     f"study.trajectory_file={work / 'glide' / 'glide_history.parquet'}",
-                     "study.altitude_m=30000", *design, *common, "hydra.run.dir=glide_t",
-                     cwd=work)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_design", *design, *common, run_dir=work / "glide")
+    run_study("mars_temperatures",
+              f"study.trajectory_file={work / 'glide' / 'glide_history.parquet'}",
+              "study.altitude_m=30000", *design, *common, run_dir=work / "glide_t")
     designs = pd.read_parquet(work / "glide" / "designs.parquet")
     history = pd.read_parquet(work / "glide_t" / "temperature_history.parquet")
     entry = history[(history.region == "stagnation") & (history.node == 0)]
@@ -294,8 +290,8 @@ def test_glide_history_of_mars_design_gives_its_wall_temperature(work):
 def test_trajectory_with_missing_columns_exits_2_naming_them(workdir):
     path = workdir / "flight.csv"
     pd.DataFrame({"time_s": [0.0, 1.0], "speed_m_s": [1e4, 1e4]}).to_csv(path, index=False)
-    result = run_cli("run", "+study=mars_temperatures", f"study.trajectory_file={path}",
-                     "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", "+study=mars_temperatures", f"study.trajectory_file={path}",
+                            "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in result.stderr
@@ -333,7 +329,8 @@ def test_a_killed_run_resumes_after_the_refinement(temperatures_run, work):
     resumed.mkdir()
     for name in ("refinement.parquet", "trajectory.parquet", "provenance.json"):
         shutil.copy2(temperatures_run / name, resumed / name)
-    shutil.copytree(temperatures_run / ".hydra", resumed / ".hydra")
+    # (no .hydra/ copied: temperatures_run ran through the Python API; the CLI rerun below
+    # writes its own, and resuming reads only provenance.json and the tables)
     provenance = json.loads((resumed / "provenance.json").read_text())
     (resumed / "provenance.json").write_text(json.dumps({**provenance, "status": "running"}))
     stamp = (resumed / "refinement.parquet").stat().st_mtime_ns
@@ -371,9 +368,9 @@ def test_the_api_function_gives_the_study_table(temperatures_run, work):
 
 
 def test_a_trajectory_file_of_several_vehicles_needs_one_chosen(temperatures_run, workdir):
-    result = run_cli("run", "+study=mars_temperatures",
-                     f"study.trajectory_file={temperatures_run / 'trajectory.parquet'}",
-                     "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", "+study=mars_temperatures",
+                            f"study.trajectory_file={temperatures_run / 'trajectory.parquet'}",
+                            "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2
     assert "holds vehicles soln1, soln3" in result.stderr and len(
         result.stderr.strip().splitlines()) == 1
