@@ -4,7 +4,11 @@ through the real CLI: two runs
 of the same seed with another worker count agree; a column moved within its declared tolerance
 passes and beyond it fails naming table, column, row, both values and the tolerance, while the
 default (relative 1e-9) holds everywhere else; the baseline's recorded tolerances apply, not the
-run's; a baseline with a bad tolerance block is a one-line error, exit 2."""
+run's; a baseline with a bad tolerance block is a one-line error, exit 2.
+
+The two runs are made in this process through the Python API (conftest.run_study: the runner of
+`aga-studio run`) and `check` runs through the CLI's own main (conftest.cli_in_process): the
+verdicts are the CLI's, without a subprocess's 3-5 s of imports for each."""
 
 from __future__ import annotations
 
@@ -16,7 +20,7 @@ import pytest
 from junit_schema import validate_junit
 
 from aga_studio.store import file_sha256, read_provenance, table_provenance, write_json, write_table
-from conftest import run_cli
+from conftest import cli_in_process, run_study
 
 #: slow: the full suite only (the README's test command), not the fast tier;
 #: two reduced pareto runs
@@ -35,9 +39,8 @@ def runs(tmp_path_factory):
     work = tmp_path_factory.mktemp("against")
     cache = f"run.cache_dir={work / 'cache'}"
     for name, workers in (("baseline", 2), ("run", 1)):
-        result = run_cli("run", *PARETO, cache, f"run.workers={workers}",
-                         f"hydra.run.dir={name}", cwd=work, timeout=600)
-        assert result.returncode == 0, result.stderr[-3000:]
+        run_study("mars_pareto", *PARETO[1:], cache, f"run.workers={workers}",
+                  run_dir=work / name)
     return work, work / "run", work / "baseline"
 
 
@@ -68,8 +71,8 @@ def test_the_same_seed_on_another_worker_count_agrees_within_the_declared_tolera
     declared = read_provenance(baseline)["config"]["tolerances"]
     assert declared["*.bending_deg"] == {"rel_tol": 1e-6}  # recorded in the run's provenance
     junit = tmp_path / "check.xml"
-    result = run_cli("check", str(run), "--against", str(baseline), "--junit", str(junit),
-                     cwd=work)
+    result = cli_in_process("check", str(run), "--against", str(baseline), "--junit",
+                            str(junit), cwd=work)
     assert result.returncode == 0, result.stdout[-3000:]
     assert "FAIL" not in result.stdout and "declared tolerances" not in result.stdout
     columns = sum(len(pd.read_parquet(p).columns) for p in baseline.glob("*.parquet"))
@@ -78,7 +81,7 @@ def test_the_same_seed_on_another_worker_count_agrees_within_the_declared_tolera
     assert len([k for k in cases if k[0].startswith("against.")]) == columns
     # the baseline's tables are bit-identical to a rerun on its own worker count: the
     # tolerance is needed for the BLAS, not for the optimizer (the seed fixes it)
-    same = run_cli("check", str(baseline), "--against", str(baseline), cwd=work)
+    same = cli_in_process("check", str(baseline), "--against", str(baseline), cwd=work)
     assert same.returncode == 0, same.stdout[-2000:]
 
 
@@ -91,15 +94,15 @@ def test_a_declared_column_fails_beyond_its_tolerance_and_the_default_holds_else
     within = _copy(run, tmp_path / "within")
     _set(within, "pareto", "bending_deg", 0, bending * (1 + 5e-7))  # declared: rel 1e-6
     _set(within, "pareto", "q_stag_w_cm2", 0, heating * (1 + 5e-7))  # pareto.*: rel 1e-6
-    passed = run_cli("check", str(within), "--against", str(baseline), cwd=work)
+    passed = cli_in_process("check", str(within), "--against", str(baseline), cwd=work)
     assert passed.returncode == 0, passed.stdout[-2000:]
 
     beyond = _copy(run, tmp_path / "beyond")
     _set(beyond, "pareto", "bending_deg", 0, bending * (1 + 5e-6))
     _set(beyond, "population", "q_stag_w_cm2", 0, sampled * (1 + 5e-7))  # undeclared: 1e-9
     junit = tmp_path / "check.xml"
-    failed = run_cli("check", str(beyond), "--against", str(baseline), "--junit", str(junit),
-                     cwd=work)
+    failed = cli_in_process("check", str(beyond), "--against", str(baseline), "--junit",
+                            str(junit), cwd=work)
     assert failed.returncode == 1
     lines = [line for line in failed.stdout.splitlines() if line.startswith("FAIL")]
     rows = len(pd.read_parquet(baseline / "pareto.parquet"))
@@ -124,7 +127,7 @@ def test_the_baselines_tolerances_apply_not_the_runs(runs, tmp_path):
     provenance = read_provenance(lenient)
     provenance["config"]["tolerances"] = {"*.*": {"ignore": True}}
     write_json(lenient / "provenance.json", provenance)
-    result = run_cli("check", str(lenient), "--against", str(baseline), cwd=work)
+    result = cli_in_process("check", str(lenient), "--against", str(baseline), cwd=work)
     assert result.returncode == 1
     assert any(line.startswith("FAIL pareto.bending_deg: row 0: ")
                for line in result.stdout.splitlines())
@@ -150,7 +153,8 @@ def test_a_baseline_with_a_bad_tolerance_block_is_one_line_and_exit_2(runs, tmp_
     provenance["config"]["tolerances"] = block
     write_json(bad / "provenance.json", provenance)
     junit = tmp_path / "check.xml"
-    result = run_cli("check", str(run), "--against", str(bad), "--junit", str(junit), cwd=work)
+    result = cli_in_process("check", str(run), "--against", str(bad), "--junit", str(junit),
+                            cwd=work)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
         f"aga-studio: error: {bad / 'provenance.json'}: {expected}"]

@@ -1,13 +1,17 @@
 """Every design outcome is a row : feasible, or infeasible with a reason that
 names the field and value and a violation measure; a single infeasible design writes its row and
-exits 1; bounds outside what the models serve are refused before anything runs (exit 2)."""
+exits 1; bounds outside what the models serve are refused before anything runs (exit 2).
+
+The refusals are made before Hydra starts: they run through the CLI's own main in this process
+(conftest.cli_in_process), the same line and status without a subprocess's imports; the rows
+come from the study run in this process (conftest.run_study); the exit 1 is a CLI subprocess."""
 
 from __future__ import annotations
 
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from conftest import cli_in_process, run_cli, run_study
 
 HEADER = "length_m,width_m,theta_deg,delta_deg,m,n,nose_radius_m,altitude_m\n"
 GOOD = "20,4.15,5,6,0.5,0.7,0.1,30000\n"
@@ -27,10 +31,8 @@ def test_bad_rows_of_a_designs_csv_are_rows_and_the_good_ones_survive(workdir):
                        + "20,4.15,5,6,0.5,0.7,0,30000\n"       # a sharp nose: no stagnation point
                        + "20,4.15,5,6,1.5,0.7,0.1,30000\n"     # m outside the geometry's domain
                        + "20,4.15,5,6,0.5,0.7,50,30000\n")     # bluntness larger than the body
-    result = run_cli("run", "+study=mars_design", f"study.designs_csv={designs}",
-                     f"run.cache_dir={workdir / 'cache'}", "run.progress=false",
-                     "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_design", f"study.designs_csv={designs}", f"run.cache_dir={workdir / 'cache'}",
+              "run.progress=false", run_dir=workdir / "run")
     rows = pd.read_parquet(workdir / "run" / "designs.parquet")
     assert list(rows.feasible) == [True, False, False, False, False]
     reasons = list(rows.infeasible_reason)
@@ -68,7 +70,7 @@ def test_altitudes_outside_the_atmosphere_are_refused_up_front(workdir):
          "study.solutions[0].altitude_m: altitudes 120000..120000 m are outside"),
     ]
     for index, (overrides, message) in enumerate(cases):
-        result = run_cli("run", *overrides, f"hydra.run.dir=run{index}", cwd=workdir)
+        result = cli_in_process("run", *overrides, f"hydra.run.dir=run{index}", cwd=workdir)
         assert result.returncode == 2, (overrides, result.stderr)
         assert message in one_line(result)
         assert not (workdir / f"run{index}").exists()
@@ -89,7 +91,7 @@ def test_bounds_are_checked_against_the_design_problem(workdir):
          "design.half_angle_deg: not a design variable of geometry PowerLawWaverider"),
     ]
     for index, (overrides, message) in enumerate(cases):
-        result = run_cli("run", *overrides, f"hydra.run.dir=run{index}", cwd=workdir)
+        result = cli_in_process("run", *overrides, f"hydra.run.dir=run{index}", cwd=workdir)
         assert result.returncode == 2, (overrides, result.stderr)
         assert message in one_line(result)
         assert not (workdir / f"run{index}").exists()
