@@ -1,5 +1,7 @@
-"""The aerodynamics plugin through the real CLI: the aero_polar study on a waverider and on a
-sphere read from an STL file."""
+"""The aerodynamics plugin: the aero_polar study on a waverider and on a sphere read from an STL
+file. The studies whose tables are judged run in this process through the Python API
+(conftest.run_study), `check` through the CLI's own main (conftest.cli_in_process); the failed run
+(its exit 1 and line) is a CLI subprocess."""
 
 import numpy as np
 import pandas as pd
@@ -7,15 +9,15 @@ import pytest
 
 from aga_studio.physics.mesh import PanelMesh
 from aga_studio.physics.mesh_io import write_stl
-from conftest import icosphere, run_cli
+from conftest import cli_in_process, icosphere, run_cli, run_study
 
 
 @pytest.fixture(scope="module")
 def polar_run(tmp_path_factory):
     work = tmp_path_factory.mktemp("polar")
-    result = run_cli("run", "+study=aero_polar", "study.cp_vtk_alpha_deg=8",
-                     f"run.cache_dir={work / 'cache'}", "hydra.run.dir=run", cwd=work)
-    assert result.returncode == 0, result.stderr
+    # in this process through the Python API (conftest.run_study: the runner of `aga-studio run`)
+    run_study("aero_polar", "study.cp_vtk_alpha_deg=8", f"run.cache_dir={work / 'cache'}",
+              run_dir=work / "run")
     return work / "run"
 
 
@@ -43,12 +45,11 @@ def test_sphere_from_a_mesh_file_gives_newtonian_drag(workdir):
     write_stl(workdir / "sphere.stl", PanelMesh(vertices, faces))
     methods = "{nose:newtonian,leading_edge:newtonian,lower:newtonian,upper:newtonian," \
               "base:newtonian}"
-    result = run_cli("run", "+study=aero_polar", "geometry=mesh_file",
-                     "geometry.path=sphere.stl", f"aerodynamics.methods={methods}",
-                     "aerodynamics.leeward_method=newtonian", "aerodynamics.friction=false",
-                     "study.alpha_min_deg=0", "study.alpha_max_deg=30", "study.alpha_step_deg=15",
-                     f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
+    run_study("aero_polar", "geometry=mesh_file", f"geometry.path={workdir / 'sphere.stl'}",
+              f"aerodynamics.methods={methods}", "aerodynamics.leeward_method=newtonian",
+              "aerodynamics.friction=false", "study.alpha_min_deg=0", "study.alpha_max_deg=30",
+              "study.alpha_step_deg=15", f"run.cache_dir={workdir / 'cache'}",
+              run_dir=workdir / "run")
     polar = pd.read_parquet(workdir / "run" / "polar.parquet")
     summary = pd.read_parquet(workdir / "run" / "polar_summary.parquet").iloc[0]
     # the reference area of an imported body is its planform, pi R^2 (to the facets) here
@@ -62,10 +63,9 @@ def test_sphere_from_a_mesh_file_gives_newtonian_drag(workdir):
 def test_mars_parametric_reproduces_table1_trends(workdir):
     # paper section III and Table 1: (L/D)max up with l, down with r_n and h; q_stag down with
     # r_n and h; bluntness moves the maximum to larger alpha
-    result = run_cli("run", "+study=mars_parametric", "study.alpha_step_deg=2",
-                     f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
-    check = run_cli("check", "run", cwd=workdir)
+    run_study("mars_parametric", "study.alpha_step_deg=2", f"run.cache_dir={workdir / 'cache'}",
+              run_dir=workdir / "run")
+    check = cli_in_process("check", "run", cwd=workdir)
     assert check.returncode == 0, check.stdout
     assert "6 passed, 0 failed" in check.stdout
     for series in ("altitude", "length", "nose_radius"):

@@ -15,7 +15,7 @@ from aga_studio import load_plugin
 from aga_studio.api import compose, design_evaluator
 from aga_studio.builtin.evaluation import AltitudeTableGrid
 from aga_studio.builtin.executors import BatchQueue
-from conftest import run_cli
+from conftest import cli_in_process, run_study
 
 SOLN1 = {"length_m": 20.0, "width_m": 4.1509, "theta_deg": 5.0, "delta_deg": 6.0, "m": 0.5,
          "n": 0.7, "nose_radius_m": 0.10, "altitude_m": 30000.0}
@@ -165,17 +165,17 @@ def test_workers_started_fresh_give_the_same_rows(evaluator, start_method):
 
 
 def test_start_method_is_validated(workdir):
-    result = run_cli("run", "+study=mars_design", "run.start_method=thread", "hydra.run.dir=run",
-                     cwd=workdir)
+    result = cli_in_process("run", "+study=mars_design", "run.start_method=thread",
+                            "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2 and "run.start_method" in result.stderr
     assert not (workdir / "run").exists()
 
 
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 def test_mars_design_study_writes_designs_and_history(workdir):
-    result = run_cli("run", "+study=mars_design", "+design.altitude_m=32000",
-                     f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
+    # the study in this process (conftest.run_study: the runner of `aga-studio run`)
+    run_study("mars_design", "+design.altitude_m=32000", f"run.cache_dir={workdir / 'cache'}",
+              run_dir=workdir / "run")
     designs = pd.read_parquet(workdir / "run" / "designs.parquet")
     for column in ("length_m", "width_m", "theta_deg", "delta_deg", "m", "n", "nose_radius_m",
                    "altitude_m", "v_s_plus_m_s", "bending_deg", "l_over_d_max", "q_stag_w_cm2",
@@ -191,23 +191,21 @@ def test_designs_csv_and_its_errors(workdir):
     good = workdir / "designs.csv"
     good.write_text("length_m,width_m,theta_deg,delta_deg,m,n,nose_radius_m,altitude_m\n"
                     "20,4.15,5,6,0.5,0.7,0.1,30000\n18,5,5,10,0.5,0.5,0.2,35000\n")
-    result = run_cli("run", "+study=mars_design", f"study.designs_csv={good}",
-                     f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
+    run_study("mars_design", f"study.designs_csv={good}", f"run.cache_dir={workdir / 'cache'}",
+              run_dir=workdir / "run")
     assert len(pd.read_parquet(workdir / "run" / "designs.parquet")) == 2
     bad = workdir / "bad.csv"
     bad.write_text("length_m,width_m,theta_deg,delta_deg,m,n,nose_radius_m,altitude_m\n"
                    "20,4.15,five,6,0.5,0.7,0.1,30000\n")
-    result = run_cli("run", "+study=mars_design", f"study.designs_csv={bad}",
-                     "hydra.run.dir=bad", cwd=workdir)
+    result = cli_in_process("run", "+study=mars_design", f"study.designs_csv={bad}",
+                            "hydra.run.dir=bad", cwd=workdir)
     assert result.returncode == 2 and "bad.csv:2: theta_deg is 'five'" in result.stderr
     assert not (workdir / "bad").exists()
 
 
 def test_design_out_of_range_is_bad_input(workdir):
-    result = run_cli("run", "+study=mars_design", "+design.m=1.5", "+design.altitude_m=30000",
-                     "hydra.run.dir=run",
-                     cwd=workdir)
+    result = cli_in_process("run", "+study=mars_design", "+design.m=1.5",
+                            "+design.altitude_m=30000", "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2 and "design.m" in result.stderr
     assert not (workdir / "run").exists()
 
@@ -218,10 +216,9 @@ def test_table2_solutions_reproduce_the_paper(workdir):
     # bounds to maximize V_s+: V_s+ within 1 %, bending within 3 deg, heating within 2 %.
     # NOT INDEPENDENT: the heating goes through mars_paper_fit, fitted to Table 2's heating, and
     # V_p was derived from Table 2's V_s- (docs/derivations.md §2, §4)
-    result = run_cli("run", "+study=mars_table2", "run.workers=2", "run.progress=false",
-                     f"run.cache_dir={workdir / 'cache'}", "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
-    check = run_cli("check", "run", cwd=workdir)
+    run_study("mars_table2", "run.workers=2", "run.progress=false",
+              f"run.cache_dir={workdir / 'cache'}", run_dir=workdir / "run")
+    check = cli_in_process("check", "run", cwd=workdir)
     assert check.returncode == 0, check.stdout
     assert "9 passed, 0 failed" in check.stdout
     table = pd.read_parquet(workdir / "run" / "table2.parquet")

@@ -1,18 +1,19 @@
-"""The geometry plugins through the real CLI: the waverider_shape study and mesh-file import."""
+"""The geometry plugins: the waverider_shape study and mesh-file import (the studies through the
+Python API in this process, conftest.run_study; the refusals through the CLI's own main,
+conftest.cli_in_process)."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from conftest import run_cli
+from conftest import cli_in_process, run_study
 
 
 @pytest.fixture(scope="module")
 def shape_run(tmp_path_factory):
     work = tmp_path_factory.mktemp("shape")
-    result = run_cli("run", "+study=waverider_shape", "geometry.nose_radius_m=0.2",
-                     "hydra.run.dir=run", cwd=work)
-    assert result.returncode == 0, result.stderr
+    # in this process (conftest.run_study: the runner of `aga-studio run`; no CLI start)
+    run_study("waverider_shape", "geometry.nose_radius_m=0.2", run_dir=work / "run")
     return work / "run"
 
 
@@ -41,10 +42,8 @@ def test_shape_study_writes_table_meshes_and_views(shape_run):
 def test_exported_lawgs_and_stl_read_back_with_the_same_volume(shape_run, workdir):
     volume = pd.read_parquet(shape_run / "shape.parquet").volume_m3.iloc[0]
     for name in ("shape.wgs", "shape.stl"):
-        result = run_cli("run", "+study=waverider_shape", "geometry=mesh_file",
-                         f"geometry.path={shape_run / name}", f"hydra.run.dir={name}.run",
-                         cwd=workdir)
-        assert result.returncode == 0, result.stderr
+        run_study("waverider_shape", "geometry=mesh_file", f"geometry.path={shape_run / name}",
+                  run_dir=workdir / f"{name}.run")
         imported = pd.read_parquet(workdir / f"{name}.run" / "shape.parquet").iloc[0]
         assert imported.volume_m3 == pytest.approx(volume, rel=1e-6)
 
@@ -52,10 +51,8 @@ def test_exported_lawgs_and_stl_read_back_with_the_same_volume(shape_run, workdi
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 def test_infeasible_shape_is_a_result_not_a_crash(workdir):
     # concave lower surface: slope margin tan(d)/n - (tan(d) - tan(t))/m = 0.40 - 2.94 < 0
-    result = run_cli("run", "+study=waverider_shape", "geometry.theta_deg=4",
-                     "geometry.delta_deg=20", "geometry.m=0.1", "geometry.n=0.9",
-                     "hydra.run.dir=run", cwd=workdir)
-    assert result.returncode == 0, result.stderr
+    run_study("waverider_shape", "geometry.theta_deg=4", "geometry.delta_deg=20",
+              "geometry.m=0.1", "geometry.n=0.9", run_dir=workdir / "run")
     row = pd.read_parquet(workdir / "run" / "shape.parquet").iloc[0]
     assert not row.feasible and row.infeasible_reason and row.violation > 0
     assert not (workdir / "run" / "shape.stl").exists()
@@ -75,8 +72,8 @@ MALFORMED = {
 def test_malformed_mesh_file_is_a_one_line_error(name, workdir):
     text, expected = MALFORMED[name]
     (workdir / name).write_text(text)
-    result = run_cli("run", "+study=waverider_shape", "geometry=mesh_file",
-                     f"geometry.path={name}", "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", "+study=waverider_shape", "geometry=mesh_file",
+                            f"geometry.path={name}", "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2, result.stdout + result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and expected in lines[0] and "Traceback" not in result.stderr
@@ -84,13 +81,13 @@ def test_malformed_mesh_file_is_a_one_line_error(name, workdir):
 
 
 def test_missing_mesh_file(workdir):
-    result = run_cli("run", "+study=waverider_shape", "geometry=mesh_file",
-                     "geometry.path=nowhere.stl", "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", "+study=waverider_shape", "geometry=mesh_file",
+                            "geometry.path=nowhere.stl", "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2 and "nowhere.stl" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
 
 
 def test_geometry_out_of_range_is_rejected(workdir):
-    result = run_cli("run", "+study=waverider_shape", "geometry.theta_deg=95",
-                     "hydra.run.dir=run", cwd=workdir)
+    result = cli_in_process("run", "+study=waverider_shape", "geometry.theta_deg=95",
+                            "hydra.run.dir=run", cwd=workdir)
     assert result.returncode == 2 and "geometry.theta_deg" in result.stderr
