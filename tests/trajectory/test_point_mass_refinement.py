@@ -94,8 +94,11 @@ def independent_optimum(cl_max: float, intervals: int = 200) -> dict:
     opti.set_initial(x[3, :], np.radians(-9.0 + 18.0 * s))
     opti.set_initial(cl, -0.4)
     opti.set_initial(tf, 460.0)
-    opti.solver("ipopt", {"print_time": False, "expand": True}, {"print_level": 0, "tol": 1e-10,
-                                                  "max_iter": 3000})
+    # mu_strategy adaptive: the same optimum at the same tol (measured: V_s+ equal to 1e-11 m/s at
+    # cl_max 0.8 and 2e-6 m/s at 0.3, bending 1e-8 deg, lowest altitude 2e-6 m), reached in
+    # 1.8 s instead of 134 s at cl_max 0.8 (122 iterations of the monotone strategy)
+    opti.solver("ipopt", {"print_time": False, "expand": True},
+                {"print_level": 0, "tol": 1e-10, "max_iter": 3000, "mu_strategy": "adaptive"})
     solution = opti.solve()
     return {"v_s_plus_m_s": float(solution.value(v_s_plus)),
             "bending_deg": math.degrees(float(solution.value(bending))),
