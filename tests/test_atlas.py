@@ -16,7 +16,7 @@ from aga_studio.builtin.studies.atlas import load_atlas_planet
 from aga_studio.composition import compose_config
 from aga_studio.registry import load_plugin
 from aga_studio.spec import PlanetSpec
-from tests.conftest import run_cli
+from tests.conftest import cli_in_process, run_study
 
 PLANETS_DIR = Path(__file__).resolve().parents[1] / "configs" / "planet"
 ATMOSPHERE_PLANETS = ["venus", "earth", "mars", "titan"]
@@ -64,9 +64,9 @@ def closed_form_glide(mu, radius, altitude, v_inf, planet_speed, approach_rad, l
 @pytest.fixture(scope="module")
 def atlas_run(tmp_path_factory) -> Path:
     run_dir = tmp_path_factory.mktemp("atlas")
-    done = run_cli("run", "+study=atlas", f"hydra.run.dir={run_dir}", "run.progress=false",
-                   f"study.planets=[{','.join(ATMOSPHERE_PLANETS)}]", *GRID, cwd=run_dir)
-    assert done.returncode == 0, done.stderr[-2000:]
+    # in this process through the Python API (conftest.run_study: the runner of `aga-studio run`)
+    run_study("atlas", "run.progress=false", f"study.planets=[{','.join(ATMOSPHERE_PLANETS)}]",
+              *GRID, run_dir=run_dir)
     return run_dir
 
 
@@ -120,8 +120,8 @@ def test_table_columns_and_units(atlas_run: Path) -> None:
 
 
 def test_planet_without_atmosphere_is_refused(tmp_path: Path) -> None:
-    done = run_cli("run", "+study=atlas", f"hydra.run.dir={tmp_path / 'run'}",
-                   "study.planets=[mars,jupiter]", *GRID, cwd=tmp_path)
+    done = cli_in_process("run", "+study=atlas", f"hydra.run.dir={tmp_path / 'run'}",
+                          "study.planets=[mars,jupiter]", *GRID, cwd=tmp_path)
     assert done.returncode == 2, done.stderr[-2000:]
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
@@ -156,9 +156,8 @@ def test_planet_reader_equals_the_composed_planet(name: str) -> None:
 @pytest.fixture(scope="module")
 def refined_run(tmp_path_factory) -> Path:
     run_dir = tmp_path_factory.mktemp("atlas_refined")
-    done = run_cli("run", "+study=atlas", f"hydra.run.dir={run_dir}", "run.progress=false",
-                   "study.planets=[mars]", *GRID, *REFINE, cwd=run_dir)
-    assert done.returncode == 0, done.stderr[-2000:]
+    run_study("atlas", "run.progress=false", "study.planets=[mars]", *GRID, *REFINE,
+              run_dir=run_dir)
     return run_dir
 
 

@@ -26,7 +26,7 @@ from aga_studio.trajectory.plane_change import (
     heliocentric_velocity_after_m_s,
     inclination_change_rad,
 )
-from tests.conftest import run_cli
+from tests.conftest import cli_in_process, run_study
 
 #: the full suite only (IPOPT solves of the planar and 3-D passes, ~30 s of CPU): every test of
 #: the study run, and the CLI's refusals
@@ -46,9 +46,9 @@ RUN = ("+study=plane_change", "atmosphere=mars_exponential",
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory) -> Path:
     work = tmp_path_factory.mktemp("plane_change")
-    result = run_cli("run", *RUN, "hydra.run.dir=run", f"run.cache_dir={work / 'cache'}",
-                     cwd=work, timeout=900)
-    assert result.returncode == 0, result.stderr
+    # in this process through the Python API (conftest.run_study: the runner of `aga-studio run`)
+    run_study(RUN[0].removeprefix("+study="), *RUN[1:], f"run.cache_dir={work / 'cache'}",
+              run_dir=work / "run")
     return work / "run"
 
 
@@ -227,7 +227,8 @@ def test_figures(run_dir):
     ("study.node_doubling_check=true", "study.node_doubling_check"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, override, key):
-    result = run_cli("run", *RUN, override, "hydra.run.dir=run", cwd=tmp_path)
+    # refused before Hydra starts: the CLI's own main in this process (conftest.cli_in_process)
+    result = cli_in_process("run", *RUN, override, "hydra.run.dir=run", cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0] and "Traceback" not in result.stderr
