@@ -23,7 +23,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from conftest import run_cli, run_study
+from conftest import cli_in_process, run_cli, run_study
 
 QUICK = ("trajectory.nodes=30", "run.progress=false")
 
@@ -89,6 +89,7 @@ def test_open_loop_replay_does_not_hold_the_plan(work, refined, nominal_tracking
 
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 def test_bad_input_is_one_line(work, refined):
+    # refused while the study runs (CLI subprocesses), but for the missing refinement run
     unknown = run_cli("run", "+study=mars_flight", f"study.refinement_run={refined}",
                       "study.vehicle=soln9", *QUICK, "hydra.run.dir=bad_vehicle", cwd=work)
     assert unknown.returncode == 2
@@ -101,8 +102,10 @@ def test_bad_input_is_one_line(work, refined):
     assert "study.entry_gamma_offset_deg" in upward.stderr
     assert "never enters the atmosphere" in upward.stderr
     assert "Traceback" not in upward.stderr
-    missing = run_cli("run", "+study=mars_flight", f"study.refinement_run={work / 'nothing'}",
-                      *QUICK, "hydra.run.dir=bad_run", cwd=work)
+    # refused before Hydra starts: the CLI's own main in this process (conftest.cli_in_process)
+    missing = cli_in_process("run", "+study=mars_flight",
+                             f"study.refinement_run={work / 'nothing'}", *QUICK,
+                             "hydra.run.dir=bad_run", cwd=work)
     assert missing.returncode == 2
     assert "refinement_run" in missing.stderr and "not found" in missing.stderr
     # rotation asked for a planet without rotation data (its rate 0)
@@ -234,8 +237,9 @@ def test_predictor_corrector_flies_the_table2_vehicles(work, vehicle):
 @pytest.mark.slow  # >= 3 s measured (a CLI start)
 def test_predictor_corrector_bad_config_is_one_line(work):
     # out of range: rejected before anything runs (no refinement is read)
-    result = run_cli("run", "+study=mars_flight", "guidance=predictor_corrector",
-                     "guidance.heating_margin=2", *QUICK, "hydra.run.dir=bad_margin", cwd=work)
+    result = cli_in_process("run", "+study=mars_flight", "guidance=predictor_corrector",
+                            "guidance.heating_margin=2", *QUICK, "hydra.run.dir=bad_margin",
+                            cwd=work)
     assert result.returncode == 2
     assert result.stderr.strip().splitlines()[-1] == (
         "aga-studio: error: guidance.heating_margin: Input should be less than or equal to 1, "
