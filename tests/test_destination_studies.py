@@ -23,7 +23,7 @@ import pytest
 import yaml
 
 from aga_studio.check import check_run
-from tests.conftest import run_cli
+from tests.conftest import run_study
 
 #: slow: four CLI runs with CEA gas tables of two new compositions (about 1.5 min)
 pytestmark = pytest.mark.slow
@@ -70,16 +70,14 @@ def runs(request, tmp_path_factory) -> tuple[str, Path, Path]:
     root = tmp_path_factory.mktemp(name)
     cache = f"run.cache_dir={root / 'cache'}"
     pareto = root / "pareto"
-    done = run_cli("run", f"+study={name}_pareto", f"hydra.run.dir={pareto}", cache,
-                   f"study.table_altitude_step_m={TABLE_STEP_M[name]}", *REDUCED_PARETO,
-                   cwd=root)
-    assert done.returncode == 0, done.stderr[-2000:]
+    # in this process through the Python API (conftest.run_study: the runner of `aga-studio
+    # run`, its tables; no CLI start)
+    run_study(f"{name}_pareto", cache, f"study.table_altitude_step_m={TABLE_STEP_M[name]}",
+              *REDUCED_PARETO, run_dir=pareto)
     refinement = root / "refinement"
-    done = run_cli("run", f"+study={name}_refinement", f"hydra.run.dir={refinement}", cache,
-                   f"study.pareto_run={pareto}",
-                   f"study.polar_altitude_step_m={POLAR_STEP_M[name]}", *REDUCED_REFINEMENT,
-                   cwd=root)
-    assert done.returncode == 0, done.stderr[-2000:]
+    run_study(f"{name}_refinement", cache, f"study.pareto_run={pareto}",
+              f"study.polar_altitude_step_m={POLAR_STEP_M[name]}", *REDUCED_REFINEMENT,
+              run_dir=refinement)
     return name, pareto, refinement
 
 
