@@ -7,7 +7,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from aga_studio.store import write_table
-from conftest import run_cli
+from conftest import cli_in_process, run_cli
 
 STUDY = "+study=mars_gravity_assist"
 
@@ -51,7 +51,9 @@ def test_check_fails_on_a_perturbed_result(ga_run, tmp_path):
     table["v_s_plus_m_s"] = 25454.0 + 10.5  # just outside Table 3's 25 454 +- 10 m/s
     provenance = json.loads((ga_run / "provenance.json").read_text())
     write_table(perturbed / "flyby.parquet", table, provenance)
-    result = run_cli("check", str(perturbed), cwd=tmp_path)
+    # check's verdict through the CLI's own main in this process (conftest.cli_in_process; the
+    # subprocess is test_check_passes_on_the_default_run's)
+    result = cli_in_process("check", str(perturbed), cwd=tmp_path)
     assert result.returncode == 1
     # the value is outside its tolerance, and the table is not the one the run wrote
     assert "FAIL" in result.stdout and "3 passed, 2 failed" in result.stdout
@@ -78,8 +80,9 @@ def test_provenance_is_in_json_and_in_parquet_metadata(ga_run):
 def test_rerun_into_a_finished_run_dir_skips_and_another_config_is_refused(ga_run):
     again = run_cli("run", STUDY, "hydra.run.dir=run", cwd=ga_run.parent)
     assert again.returncode == 0 and "nothing to do" in again.stdout + again.stderr
-    other = run_cli("run", STUDY, "study.v_inf_minus_m_s=9000", "hydra.run.dir=run",
-                    cwd=ga_run.parent)
+    # refused before Hydra starts: the CLI's own main in this process
+    other = cli_in_process("run", STUDY, "study.v_inf_minus_m_s=9000", "hydra.run.dir=run",
+                           cwd=ga_run.parent)
     assert other.returncode == 2 and "another configuration" in other.stderr
 
 
@@ -91,7 +94,7 @@ def test_multirun_over_periapsis_gives_one_row_per_point(launcher, workdir):
                      "study.periapsis_altitude_m=" + ",".join(map(str, altitudes)),
                      "hydra.sweep.dir=sweep", cwd=workdir)
     assert result.returncode == 0, result.stderr
-    gathered = run_cli("results", "sweep", "flyby", "--out", "all.parquet", cwd=workdir)
+    gathered = cli_in_process("results", "sweep", "flyby", "--out", "all.parquet", cwd=workdir)
     assert gathered.returncode == 0, gathered.stderr
     table = pd.read_parquet(workdir / "all.parquet").sort_values("periapsis_altitude_m")
     assert list(table.periapsis_altitude_m) == altitudes

@@ -22,7 +22,7 @@ from aga_studio.builtin.studies.refinement import PLANE_EXTENT_RADII, figures
 from aga_studio.report import caption
 from aga_studio.store import read_provenance
 from aga_studio.trajectory.aga import AgaScenario
-from conftest import run_cli
+from conftest import cli_in_process, run_cli
 
 REDUCED = ["+study=mars_refinement", "study.vehicles=[soln3]", "trajectory.nodes=30",
            "study.node_doubling_check=false"]
@@ -35,7 +35,8 @@ def refined(tmp_path_factory):
     result = run_cli("run", *REDUCED, "run.progress=true", "hydra.run.dir=run",
                      f"run.cache_dir={work / 'cache'}", cwd=work)
     assert result.returncode == 0, result.stderr[-3000:]
-    report = run_cli("report", str(work / "run"), cwd=work)
+    # the report command through the CLI's own main in this process (conftest.cli_in_process)
+    report = cli_in_process("report", str(work / "run"), cwd=work)
     assert report.returncode == 0, report.stderr
     return work, work / "run", result
 

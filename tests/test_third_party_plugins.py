@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 from scipy.optimize import minimize_scalar
 
-from conftest import REPO, make_venv, pip_install, run_cli
+from conftest import REPO, cli_in_process, make_venv, pip_install, run_cli
 
 #: slow: the full suite only (the README's test command), not the fast tier;
 #: pip installs of plugin distributions into a scratch venv
@@ -132,11 +132,20 @@ def test_constant_lift_to_drag_runs_a_reduced_mars_pareto(env, workdir, cache):
     assert np.allclose(pareto.l_over_d_max, 2.5, rtol=1e-12)
 
 
-def test_cone_geometry_runs_mars_design_and_a_reduced_mars_pareto(env, workdir, cache):
-    design = run(env, workdir, cache, "+study=mars_design", "+design.altitude_m=30000",
+@pytest.fixture(scope="module")
+def cone_design(env, cache, tmp_path_factory):
+    """The cone plugin's default body in mars_design at 30 km: one run shared by the cone's own
+    test and the comparison with the same body read from its STL file."""
+    work = tmp_path_factory.mktemp("cone")
+    design = run(env, work, cache, "+study=mars_design", "+design.altitude_m=30000",
                  "geometry=cone", "hydra.run.dir=one")
     assert design.returncode == 0, design.stderr
-    row = pd.read_parquet(workdir / "one" / "designs.parquet").iloc[0]
+    return pd.read_parquet(work / "one" / "designs.parquet").iloc[0]
+
+
+def test_cone_geometry_runs_mars_design_and_a_reduced_mars_pareto(env, workdir, cache,
+                                                                  cone_design):
+    row = cone_design
     # the design vector is the cone's own design variables and the altitude
     assert [c for c in ("length_m", "half_angle_deg", "nose_radius_m", "altitude_m", "width_m")
             if c in row.index] == ["length_m", "half_angle_deg", "nose_radius_m", "altitude_m"]
@@ -161,17 +170,15 @@ def test_cone_geometry_runs_mars_design_and_a_reduced_mars_pareto(env, workdir, 
     assert (workdir / "front" / "shapes.png").is_file()
 
 
-def test_stl_body_in_mars_design_matches_the_same_body_from_its_plugin(env, workdir, cache):
+def test_stl_body_in_mars_design_matches_the_same_body_from_its_plugin(env, workdir, cache,
+                                                                      cone_design):
     stl = run(env, workdir, cache, "+study=mars_design", "+design.altitude_m=30000",
               "geometry=mesh_file",
               f"geometry.path={STL_CONE}", "geometry.nose_radius_m=0.1", "hydra.run.dir=stl")
     assert stl.returncode == 0, stl.stderr
     from_file = pd.read_parquet(workdir / "stl" / "designs.parquet").iloc[0]
     assert from_file.feasible and list(from_file.index[1:2]) == ["altitude_m"]
-    plugin = run(env, workdir, cache, "+study=mars_design", "+design.altitude_m=30000",
-                 "geometry=cone", "hydra.run.dir=cone")
-    assert plugin.returncode == 0, plugin.stderr
-    from_plugin = pd.read_parquet(workdir / "cone" / "designs.parquet").iloc[0]
+    from_plugin = cone_design
     # the same mesh (written with 10 significant digits), regions, nose radius and centreline
     # incidence: the same results up to the file's rounding
     for column in ("v_s_plus_m_s", "q_stag_w_cm2", "mass_kg", "l_over_d_max", "bending_deg"):
@@ -181,10 +188,12 @@ def test_stl_body_in_mars_design_matches_the_same_body_from_its_plugin(env, work
     assert from_file.q_centerline_w_cm2 == pytest.approx(from_plugin.q_centerline_w_cm2,
                                                          rel=3e-3)
     assert from_file.q_centerline_w_cm2 < from_plugin.q_centerline_w_cm2
-    # a body without a nose radius cannot be heated: refused before the run (exit 2)
-    missing = run(env, workdir, cache, "+study=mars_design", "+design.altitude_m=30000",
-                  "geometry=mesh_file",
-                  f"geometry.path={STL_CONE}", "hydra.run.dir=missing")
+    # a body without a nose radius cannot be heated: refused before the run (exit 2); mesh_file
+    # is built in, so the CLI's own main in this process (conftest.cli_in_process) says it
+    missing = cli_in_process("run", "+study=mars_design", "+design.altitude_m=30000",
+                             "geometry=mesh_file", f"geometry.path={STL_CONE}",
+                             f"run.cache_dir={cache}", "run.progress=false",
+                             "hydra.run.dir=missing", cwd=workdir)
     assert missing.returncode == 2 and "geometry.nose_radius_m" in missing.stderr
     assert not (workdir / "missing").exists()
 
