@@ -21,7 +21,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from tests.conftest import run_cli
+from tests.conftest import cli_in_process, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 MASS_PER_AREA_KG_M2 = 300.0
@@ -94,8 +94,11 @@ def independent_optimum(cl_max: float, intervals: int = 200) -> dict:
     opti.set_initial(x[3, :], np.radians(-9.0 + 18.0 * s))
     opti.set_initial(cl, -0.4)
     opti.set_initial(tf, 460.0)
-    opti.solver("ipopt", {"print_time": False, "expand": True}, {"print_level": 0, "tol": 1e-10,
-                                                  "max_iter": 3000})
+    # mu_strategy adaptive: the same optimum at the same tol (measured: V_s+ equal to 1e-11 m/s at
+    # cl_max 0.8 and 2e-6 m/s at 0.3, bending 1e-8 deg, lowest altitude 2e-6 m), reached in
+    # 1.8 s instead of 134 s at cl_max 0.8 (122 iterations of the monotone strategy)
+    opti.solver("ipopt", {"print_time": False, "expand": True},
+                {"print_level": 0, "tol": 1e-10, "max_iter": 3000, "mu_strategy": "adaptive"})
     solution = opti.solve()
     return {"v_s_plus_m_s": float(solution.value(v_s_plus)),
             "bending_deg": math.degrees(float(solution.value(bending))),
@@ -104,10 +107,10 @@ def independent_optimum(cl_max: float, intervals: int = 200) -> dict:
             "max_abs_cl": float(np.max(np.abs(solution.value(cl))))}
 
 
-def _run(tmp_path: Path, *extra: str) -> tuple[object, Path]:
+def _run(tmp_path: Path, *extra: str, cli=run_cli) -> tuple[object, Path]:
     run_dir = tmp_path / "run"
-    result = run_cli("run", *POINT_MASS, *extra, f"hydra.run.dir={run_dir}",
-                     f"run.cache_dir={tmp_path / 'cache'}", cwd=tmp_path)
+    result = cli("run", *POINT_MASS, *extra, f"hydra.run.dir={run_dir}",
+                 f"run.cache_dir={tmp_path / 'cache'}", cwd=tmp_path)
     return result, run_dir
 
 
@@ -151,7 +154,7 @@ def test_parabolic_polar_at_mars_matches_an_independent_transcription(tmp_path, 
     assert "gas" not in log.lower() and "mesh" not in log.lower()
 
 
-@pytest.mark.slow  # >= 3 s measured (fast tier, this 2-core machine, 2026-12-21)
+@pytest.mark.slow  # the fast tier as it was (in this process now: ~1 s each)
 @pytest.mark.parametrize(("override", "key"), [
     ("study.mass_per_area_kg_m2=0", "study.mass_per_area_kg_m2"),
     ("study.mass_per_area_kg_m2=-5", "study.mass_per_area_kg_m2"),
@@ -166,16 +169,17 @@ def test_parabolic_polar_at_mars_matches_an_independent_transcription(tmp_path, 
     ("+point_mass_heating=betts_heating", "point_mass_heating"),
 ])
 def test_bad_point_mass_input_is_one_line_naming_the_key(tmp_path, override, key):
-    result, _ = _run(tmp_path, *VEHICLE, "study.q_max_w_cm2=none", override)
+    # refused before Hydra starts: the CLI's own main in this process (conftest.cli_in_process)
+    result, _ = _run(tmp_path, *VEHICLE, "study.q_max_w_cm2=none", override, cli=cli_in_process)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and key in lines[0] and "Traceback" not in result.stderr, \
         result.stderr
 
 
-@pytest.mark.slow  # >= 3 s measured (fast tier, this 2-core machine, 2026-12-21)
+@pytest.mark.slow  # the fast tier as it was (in this process now: ~1 s)
 def test_point_mass_keys_are_refused_for_a_waverider(tmp_path):
-    result = run_cli("run", "+study=mars_refinement", "study.mass_per_area_kg_m2=300",
+    result = cli_in_process("run", "+study=mars_refinement", "study.mass_per_area_kg_m2=300",
                      f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path)
     assert result.returncode == 2
     assert "study.mass_per_area_kg_m2" in result.stderr and "point-mass" in result.stderr
