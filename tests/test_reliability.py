@@ -107,10 +107,11 @@ def test_ctrl_c_ends_the_run_in_one_line_with_exit_130_and_it_resumes_to_the_sam
     resumed run ends with the uninterrupted run's tables, bit for bit."""
     from aga_studio.optim.state import load_state
 
-    # 20 iterations, interrupted after the second: the rest (~0.5 s of swarm, the polish and
-    # the tables) leaves the signal time to land while the run works (with 6 it once finished
-    # first on a loaded machine)
-    args = [*REDUCED_PARETO, "study.iterations=20", "run.workers=2", f"run.cache_dir={cache}"]
+    # 60 iterations, interrupted after the second: the rest (~2 s of swarm on an idle machine,
+    # then the polish and the tables) leaves the signal time to land while the run works (with
+    # 6, and then with 20, it finished first on a loaded machine, whose scheduler starved this
+    # process's polling of the checkpoint)
+    args = [*REDUCED_PARETO, "study.iterations=60", "run.workers=2", f"run.cache_dir={cache}"]
     whole = run_cli("run", *args, "hydra.run.dir=whole", cwd=workdir)
     assert whole.returncode == 0, whole.stderr
     victim = _popen("run", *args, "hydra.run.dir=run", cwd=workdir, stdout=subprocess.PIPE,
