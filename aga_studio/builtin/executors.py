@@ -545,9 +545,11 @@ class DaskExecutorParams(PluginParams):
 
 class DaskExecutor(Executor):
     """Batches on a dask.distributed cluster (`pip install "aga-studio[dask]"`): the shared
-    object is scattered to every worker once; each item is a task. A worker that dies has its
-    tasks recomputed by the scheduler elsewhere (up to its allowed failures, then the item fails
-    as `died`). The per-item timeout is not enforced here (tasks run in the workers' threads)."""
+    object is scattered to every worker once; the items go in chunks, a task each (DaskPool).
+    A worker that dies has its tasks recomputed by the scheduler elsewhere (up to its allowed
+    failures; then the chunk's items go again one a task, and the item that kills its workers
+    fails as `died`). The per-item timeout is not enforced here (tasks run in the workers'
+    threads)."""
 
     Params = DaskExecutorParams
     params: DaskExecutorParams
@@ -563,16 +565,37 @@ class DaskExecutor(Executor):
         return DaskPool(distributed, shared, options, setup, self.params)
 
 
+#: seconds of work a dask task aims at. A task costs dask ~5-7 ms of CPU in the scheduler, the
+#: client and the worker together (an empty task, LocalCluster of 2 on this 2-core machine:
+#: docs/benchmarks.md), so one item a task would cost a 30 ms Monte Carlo case 20 %; a chunk
+#: of 0.25 s pays it once for all its items (dask's advice: tasks of 100 ms or more), and the
+#: items in flight stay a fraction of a second of work per worker.
+DASK_TASK_S = 0.25
+#: tasks in flight per worker thread: one running, one ready to start when it ends
+DASK_TASKS_PER_THREAD = 2
+
+
 class DaskPool(WorkerPool):
+    """A batch is sent in chunks of items, one task each, submitted as earlier ones finish:
+    the first chunks are one item each; then a chunk is as many items as DASK_TASK_S holds at
+    the batch's measured seconds per item, and at most a 1 / DASK_TASKS_PER_THREAD share of
+    what is left per worker thread, so that the workers finish together. on_result and
+    progress get each item in the caller's process when its chunk comes back."""
+
     def __init__(self, distributed: Any, shared: Any, options: PoolOptions,
                  setup: Callable[[Any], None] | None, params: DaskExecutorParams):
         self._distributed = distributed
         self._cluster = None
         address = params.address
         if address is None:
-            self._cluster = distributed.LocalCluster(
-                n_workers=options.workers, threads_per_worker=1, processes=True,
-                host="127.0.0.1", dashboard_address=None)
+            import dask
+
+            # no dashboard shows a profile: the workers' statistical profiler (a look at the
+            # task's stack every 10 ms, under the GIL) would cost the cases ~20 % for nothing
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                self._cluster = distributed.LocalCluster(
+                    n_workers=options.workers, threads_per_worker=1, processes=True,
+                    host="127.0.0.1", dashboard_address=None)
             address = self._cluster.scheduler_address
         try:
             self._client = distributed.Client(address, timeout=params.connect_timeout_s)
@@ -589,30 +612,62 @@ class DaskPool(WorkerPool):
             cancel: Callable[[], bool] | None = None,
             timeout_s: float = math.inf,
             on_result: Callable[[ItemResult], None] | None = None) -> list[ItemResult]:
-        futures = [self._client.submit(_dask_item, function, self._shared, self._setup, index,
-                                       item, pure=False) for index, item in enumerate(items)]
-        index_of = {future.key: index for index, future in enumerate(futures)}
         results: list[ItemResult | None] = [None] * len(items)
+        todo = list(range(len(items)))[::-1]  # popped from the end: the items' order
+        alone: list[int] = []  # items of a chunk whose workers kept dying: one a task now
+        in_flight: dict[str, tuple[Any, list[int]]] = {}  # task key -> (future, indices)
+        finished = self._distributed.as_completed()
+        seconds, counted = 0.0, 0  # the function's time over the items that came back
+        threads = max(1, sum(self._client.nthreads().values()))
+
+        def submit() -> None:
+            while (todo or alone) and len(in_flight) < DASK_TASKS_PER_THREAD * threads:
+                if alone:
+                    chunk = [alone.pop()]
+                else:
+                    size = 1 if counted == 0 else max(1, min(
+                        round(DASK_TASK_S * counted / max(seconds, 1e-9)),
+                        math.ceil(len(todo) / (DASK_TASKS_PER_THREAD * threads))))
+                    chunk = [todo.pop() for _ in range(min(size, len(todo)))]
+                future = self._client.submit(_dask_chunk, function, self._shared, self._setup,
+                                             [(index, items[index]) for index in chunk],
+                                             pure=False)
+                in_flight[future.key] = (future, chunk)
+                finished.add(future)
+
+        def record(result: ItemResult) -> None:
+            results[result.index] = result
+            if on_result is not None:
+                on_result(result)
+            if progress is not None:
+                progress(1)
+
+        stop = False
         try:
-            for future in self._distributed.as_completed(futures):
-                index = index_of[future.key]
+            submit()
+            for future in finished:
+                _, chunk = in_flight.pop(future.key)
                 try:
-                    _, value, failure = future.result()
+                    outcomes, elapsed = future.result()
                 except self._distributed.KilledWorker as error:
-                    value, failure = None, ItemFailure(index, "died", f"dask worker died "
-                                                       f"({' '.join(str(error).split())})")
-                except Exception as error:  # the task itself erred (its setup, a pickle)
-                    value, failure = None, _picklable(_raised(index, error, "in a dask worker"))
-                results[index] = result = ItemResult(index, value, failure)
-                if on_result is not None:
-                    on_result(result)
-                if progress is not None:
-                    progress(1)
-                stop = failure is not None and failure.kind == "raised"
+                    if len(chunk) > 1:  # find the item that kills them: one a task
+                        alone.extend(chunk[::-1])
+                        submit()
+                        continue
+                    why = f"dask worker died ({' '.join(str(error).split())})"
+                    outcomes, elapsed = [(chunk[0], None, ItemFailure(chunk[0], "died", why))], 0.0
+                except Exception as error:  # the task itself erred (a pickle)
+                    outcomes, elapsed = [(index, None, _picklable(_raised(
+                        index, error, "in a dask worker"))) for index in chunk], 0.0
+                seconds, counted = seconds + elapsed, counted + len(outcomes)
+                for index, value, failure in outcomes:
+                    record(ItemResult(index, value, failure))
+                    stop = stop or (failure is not None and failure.kind == "raised")
                 if stop or (cancel is not None and cancel()):
                     break
+                submit()
         finally:
-            self._client.cancel([f for f, r in zip(futures, results, strict=True) if r is None])
+            self._client.cancel([future for future, _ in in_flight.values()])
         return [result if result is not None else _cancelled(index)
                 for index, result in enumerate(results)]
 
@@ -629,15 +684,26 @@ class DaskPool(WorkerPool):
 _SET_UP_IN_THIS_WORKER: set[int] = set()  # ids of the scattered objects set up here
 
 
-def _dask_item(function: Callable[[Any, Any], Any], shared: Any,
-               setup: Callable[[Any], None] | None, index: int, item: Any
-               ) -> tuple[int, Any, ItemFailure | None]:
-    """A task: (index, value, failure) as a local worker sends it."""
+def _dask_chunk(function: Callable[[Any, Any], Any], shared: Any,
+                setup: Callable[[Any], None] | None, chunk: list[tuple[int, Any]]
+                ) -> tuple[list[tuple[int, Any, ItemFailure | None]], float]:
+    """A task: (index, value, failure) for each (index, item) of the chunk, as a local worker
+    sends them, up to the first item that raises (the batch stops: the rest are cancelled); and
+    the seconds the function took over them (the setup apart)."""
+    where = f"in dask worker process {os.getpid()}"
+    outcomes: list[tuple[int, Any, ItemFailure | None]] = []
     try:
         if setup is not None and id(shared) not in _SET_UP_IN_THIS_WORKER:
             setup(shared)
             _SET_UP_IN_THIS_WORKER.add(id(shared))  # the worker keeps the object: one setup
-        return index, function(shared, item), None
-    except BaseException as error:
-        return index, None, _picklable(_raised(index, error,
-                                               f"in dask worker process {os.getpid()}"))
+    except BaseException as error:  # the chunk's first item reports it: the batch stops
+        index = chunk[0][0]
+        return [(index, None, _picklable(_raised(index, error, where)))], 0.0
+    started = time.perf_counter()
+    for index, item in chunk:
+        try:
+            outcomes.append((index, function(shared, item), None))
+        except BaseException as error:
+            outcomes.append((index, None, _picklable(_raised(index, error, where))))
+            break
+    return outcomes, time.perf_counter() - started
