@@ -6,6 +6,7 @@ fault -> its exit status and its line."""
 from __future__ import annotations
 
 import json
+import logging
 import multiprocessing
 import os
 import shutil
@@ -13,12 +14,16 @@ import signal
 import subprocess
 import sys
 import time
+import traceback
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
 from aga_studio.builtin.executors import (
+    DaskExecutor,
+    DaskExecutorParams,
+    DaskPool,
     InProcessPool,
     LocalExecutor,
     LocalExecutorParams,
@@ -52,6 +57,17 @@ def _misbehave(offset: int, item: tuple[str, int]) -> int:
         sys.exit(3)
     if what == "nap":
         time.sleep(0.02)
+    return offset + value
+
+
+def _die_once(offset: int, item: tuple[str, int]) -> int:
+    """item (marker, value): the worker process dies if the marker file is not there yet
+    (it makes it first); offset + value otherwise."""
+    marker, value = item
+    if marker and not os.path.exists(marker):
+        Path(marker).touch()
+        os._exit(9)
+    time.sleep(0.02)
     return offset + value
 
 
@@ -354,6 +370,79 @@ def dask_cluster(tmp_path):
             except subprocess.TimeoutExpired:
                 process.kill()
                 process.wait()
+
+
+@pytest.fixture(scope="module")
+def dask_pool():
+    """The dask executor on a LocalCluster of 2 workers, for the module; a worker's death
+    fails the tasks it held at once (allowed-failures 0), so that the tests see what a chunk
+    whose workers keep dying does."""
+    import dask
+    import distributed  # noqa: F401 (its config's defaults, before one is set for a while)
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        pool = DaskExecutor(DaskExecutorParams()).open(10, PoolOptions(workers=2))
+    assert isinstance(pool, DaskPool)
+    yield pool
+    pool.close()
+
+
+@pytest.mark.slow  # the LocalCluster's start: 5-9 s
+def test_dask_sends_quick_items_in_chunks_and_reports_each_once_in_this_process(dask_pool):
+    from distributed import get_task_stream
+
+    seen: list[tuple[int, int]] = []
+    counts: list[int] = []
+    with get_task_stream(dask_pool._client) as stream:
+        results = dask_pool.map(_square, list(range(400)), progress=counts.append,
+                                on_result=lambda r: seen.append((r.index, os.getpid())))
+    assert [r.index for r in results] == list(range(400))
+    assert [r.value for r in results] == [10 + i * i for i in range(400)]
+    assert sorted(index for index, _ in seen) == list(range(400)) and sum(counts) == 400
+    assert {pid for _, pid in seen} == {os.getpid()}
+    tasks = [t for t in stream.data if "_dask_chunk" in str(t["key"])]
+    # 4 tasks of one item (2 per worker), then at most a quarter of what is left each
+    # (microsecond items: DASK_TASK_S never binds): about 4 + log(396) / log(4 / 3) + 4 = 29
+    assert 4 < len(tasks) < 60, len(tasks)
+    assert [r.value for r in dask_pool.map(_square, [3, 1])] == [19, 11]  # the same pool
+
+
+@pytest.mark.slow
+def test_dask_an_item_that_raises_stops_the_batch_and_cancel_stops_it(dask_pool):
+    items = [("ok", i) for i in range(3)] + [("raise", 0)] + [("nap", i) for i in range(200)]
+    results = dask_pool.map(_misbehave, items)
+    failure = results[3].failure
+    assert failure is not None and failure.kind == "raised" and failure.index == 3
+    assert failure.message == "ZeroDivisionError: division by zero"
+    assert "in dask worker process" in failure.traceback and "_misbehave" in failure.traceback
+    cancelled = [r for r in results if r.failure is not None and r.failure.kind == "cancelled"]
+    assert cancelled, "the batch went on after the bug"  # 200 naps of 20 ms: 2 s on 2 workers
+    with pytest.raises(ZeroDivisionError) as raised:
+        raise_failure(failure)
+    # the worker's frames: in the exception's own traceback (dask pickles it, with tblib)
+    assert "_misbehave" in "".join(traceback.format_exception(raised.value))
+    stopped = dask_pool.map(_misbehave, [("nap", i) for i in range(200)], cancel=lambda: True)
+    kinds = {r.failure.kind for r in stopped if r.failure is not None}
+    assert kinds == {"cancelled"} and sum(r.failure is None for r in stopped) < 200
+
+
+@pytest.mark.slow
+def test_dask_a_worker_that_dies_mid_chunk_loses_nothing_and_repeats_nothing(dask_pool,
+                                                                            tmp_path, caplog):
+    """Item 30 kills its worker once, inside a chunk (the chunks are 12 naps by then): the
+    chunk's task fails at once (allowed-failures 0), its items go again one a task, and every
+    item comes back once with its value."""
+    marker = tmp_path / "died"
+    items = [(str(marker) if i == 30 else "", i) for i in range(60)]
+    seen: list[int] = []
+    with caplog.at_level(logging.INFO, logger="aga_studio"):
+        results = dask_pool.map(_die_once, items, on_result=lambda r: seen.append(r.index))
+    assert marker.exists(), "no worker died"
+    assert "dask: the workers of a chunk of" in caplog.text  # item 30 was in a chunk
+    assert sorted(seen) == list(range(60))  # each once
+    assert [r.failure for r in results] == [None] * 60
+    assert [r.value for r in results] == [10 + i for i in range(60)]
+    assert [r.value for r in dask_pool.map(_square, [2])] == [14]  # the cluster goes on
 
 
 @pytest.mark.slow

@@ -24,6 +24,7 @@ process group: the parent ends them. With one worker the items run in the caller
 from __future__ import annotations
 
 import ctypes
+import logging
 import math
 import multiprocessing
 import os
@@ -59,6 +60,8 @@ ACTIVITY_BYTES = 200
 MAX_EMPTY_DEATHS = 3
 #: seconds between two looks at timeouts, progress and cancellation while a batch runs
 POLL_S = 0.25
+
+log = logging.getLogger("aga_studio")
 
 _ACTIVITY: Any = None  # this process's activity cell (a worker's, or the in-process pool's)
 
@@ -651,6 +654,8 @@ class DaskPool(WorkerPool):
                     outcomes, elapsed = future.result()
                 except self._distributed.KilledWorker as error:
                     if len(chunk) > 1:  # find the item that kills them: one a task
+                        log.info("dask: the workers of a chunk of %d items died; its items go "
+                                 "again, one a task", len(chunk))
                         alone.extend(chunk[::-1])
                         submit()
                         continue
