@@ -9,8 +9,9 @@ A Table 2 vehicle (soln3, the quick 30-node refinement: refined here first unles
   over 1 (target >= 1.8);
 - executor=dask on a LocalCluster of 2 workers: its overhead per case against local with 2
   workers in the same session, (T_dask - T_local) / N, the cluster's start apart (target
-  <= 5 ms);
-and checks that the three `cases` tables are identical. The machine may be shared: the load
+  <= 5 ms); and the naive baseline, one case a task (executor.task_s=0, as the executor was
+  before it sent chunks);
+and checks that the four `cases` tables are identical. The machine may be shared: the load
 average is printed beside every figure (1-minute, before and after each run).
 
     python benchmarks/bench_monte_carlo.py [--cases N] [--refinement-run DIR] [--strict]
@@ -68,7 +69,8 @@ def main() -> int:
               "study.vehicle=soln3", f"study.cases={args.cases}", "guidance=tracking", *QUICK,
               cache]
     ways = {"local, 1 worker": ["run.workers=1"], "local, 2 workers": ["run.workers=2"],
-            "dask LocalCluster, 2 workers": ["executor=dask", "run.workers=2"]}
+            "dask LocalCluster, 2 workers": ["executor=dask", "run.workers=2"],
+            "dask, one case a task": ["executor=dask", "run.workers=2", "executor.task_s=0"]}
     phase: dict[str, float] = {}
     print(f"{args.cases} cases of soln3 under tracking, Mars dispersion set; "
           f"{os.cpu_count()} CPUs")
@@ -81,23 +83,25 @@ def main() -> int:
         assert match, log
         phase[name] = float(match.group(2))
         per_case_ms = 1e3 * phase[name] / args.cases
-        print(f"  {name:30s} cases {phase[name]:7.2f} s ({per_case_ms:.1f} ms/case), pool start "
+        print(f"  {name:29s} cases {phase[name]:7.2f} s ({per_case_ms:.1f} ms/case), pool start "
               f"{float(match.group(3)):5.2f} s, whole run {total:6.1f} s  "
               f"[load {before} -> {load()}]")
     tables = [pd.read_parquet(work / f"run{n}" / "cases.parquet") for n in range(len(ways))]
     for table in tables[1:]:
         pd.testing.assert_frame_equal(table, tables[0], check_exact=True)
-    print("  the three cases tables are identical")
+    print(f"  the {len(tables)} cases tables are identical")
     local1, local2 = phase["local, 1 worker"], phase["local, 2 workers"]
     speed_up = local1 / local2
     overhead = (phase["dask LocalCluster, 2 workers"] - local2) / args.cases
+    naive = (phase["dask, one case a task"] - local2) / args.cases
     per_1000 = local2 * 1000 / args.cases
     flown = "" if args.cases == 1000 else f" ({args.cases} flown, scaled)"
     print(f"1000 cases with 2 workers: {per_1000:.1f} s{flown} (target <= "
           f"{CASE_PHASE_TARGET_S:g} s) [load {load()}]")
     print(f"2 workers / 1: {speed_up:.2f}x (target >= {SPEED_UP_TARGET:g}) [load {load()}]")
     print(f"dask overhead per case vs local: {1e3 * overhead:.2f} ms (target <= "
-          f"{1e3 * DASK_OVERHEAD_TARGET_S:g} ms) [load {load()}]")
+          f"{1e3 * DASK_OVERHEAD_TARGET_S:g} ms); one case a task: {1e3 * naive:.2f} ms "
+          f"[load {load()}]")
     missed = (per_1000 > CASE_PHASE_TARGET_S or speed_up < SPEED_UP_TARGET
               or overhead > DASK_OVERHEAD_TARGET_S)
     return 1 if args.strict and missed else 0

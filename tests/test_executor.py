@@ -464,23 +464,3 @@ def test_rows_are_bit_identical_on_every_executor_and_worker_count(workdir, cach
                                           expected, check_exact=True, obj=f"{name}/{table}")
     population = pd.read_parquet(workdir / "local1" / "population.parquet")
     assert population.feasible.sum() >= 2  # rows that carry numbers, not only reasons
-
-
-@pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
-def test_an_unreachable_dask_scheduler_is_one_line_within_the_connect_timeout(workdir, cache):
-    import socket
-
-    with socket.socket() as free:  # a loopback port nobody listens on
-        free.bind(("127.0.0.1", 0))
-        port = free.getsockname()[1]
-    started = time.monotonic()
-    result = run_cli("run", "+study=mars_design", "+design.altitude_m=32000", "executor=dask",
-                     f"executor.address=tcp://127.0.0.1:{port}", "executor.connect_timeout_s=5",
-                     f"run.cache_dir={cache}", "run.progress=false", "hydra.run.dir=run",
-                     cwd=workdir)
-    elapsed = time.monotonic() - started
-    assert result.returncode == 2, result.stderr
-    line = result.stderr.strip().splitlines()[-1]
-    assert line.startswith("aga-studio: error: executor.address: no Dask scheduler answered at "
-                           f"'tcp://127.0.0.1:{port}' within 5 s"), result.stderr
-    assert elapsed < 240  # the gas tables of mars_design, then at most the 5 s of the timeout

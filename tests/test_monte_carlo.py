@@ -34,7 +34,9 @@ import pytest
 import yaml
 from test_executor import dask_cluster  # noqa: F401 (a fixture: a real scheduler, 2 workers)
 
+from aga_studio.api import compose
 from aga_studio.builtin.dispersions import DispersionsSpec
+from aga_studio.errors import UserInputError
 from aga_studio.physics.dispersions import (
     Distribution,
     NavigationError,
@@ -410,8 +412,7 @@ def test_with_every_dispersion_off_every_case_is_the_nominal_flight(work, refine
                                   .reset_index(drop=True), check_exact=True)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("override", "line"), [
+BAD_INPUT = [
     ("study.dispersions.entry.v_inf_m_s.sigma=-1",
      "study.dispersions.entry.v_inf_m_s.sigma: Input should be greater than or equal to 0"),
     ("study.dispersions.vehicle.mass_scale.distribution=lognormal",
@@ -419,9 +420,21 @@ def test_with_every_dispersion_off_every_case_is_the_nominal_flight(work, refine
      "'truncated_normal' or 'uniform', found 'lognormal'"),
     ("study.cases=0", "study.cases: Input should be greater than 0, found 0"),
     ("seed=1.5", "seed: Input should be a valid integer"),
-])
-def test_bad_input_is_one_line_naming_the_key(work, override, line):
-    # refused before any model is built: no refinement run needed (the path is not read)
+]
+
+
+@pytest.mark.parametrize(("override", "line"), BAD_INPUT)
+def test_bad_input_is_refused_naming_the_key(override, line):
+    """Refused when the configuration is composed, before any model is built (no refinement
+    run needed: the path is not read); the CLI's line is this message (the test below)."""
+    with pytest.raises(UserInputError) as refused:
+        compose("mars_monte_carlo", [override, *QUICK])
+    assert str(refused.value).startswith(line)
+
+
+@pytest.mark.slow  # one CLI run: its own start
+def test_bad_input_is_one_line_exit_2_through_the_cli(work):
+    override, line = BAD_INPUT[0]
     result = run_cli("run", "+study=mars_monte_carlo", override, *QUICK,
                      f"run.cache_dir={work / 'cache'}", "hydra.run.dir=bad", cwd=work)
     assert result.returncode == 2, result.stderr
@@ -460,10 +473,12 @@ def test_an_unreachable_scheduler_says_so_within_its_10_s():
 @pytest.mark.slow
 def test_an_unreachable_scheduler_is_one_line_exit_2(work, refined):
     port = _free_port()
+    # the 10 s default is timed above: a shorter timeout here, the same line
     result = run_cli(*_args(work, refined, "unreachable", "executor=dask",
-                            f"executor.address=tcp://127.0.0.1:{port}"), cwd=work, timeout=900)
+                            f"executor.address=tcp://127.0.0.1:{port}",
+                            "executor.connect_timeout_s=2"), cwd=work, timeout=900)
     assert result.returncode == 2, result.stderr
     assert result.stderr.strip().splitlines()[-1].startswith(
         "aga-studio: error: executor.address: no Dask scheduler answered at "
-        f"'tcp://127.0.0.1:{port}' within 10 s"), result.stderr
+        f"'tcp://127.0.0.1:{port}' within 2 s"), result.stderr
     assert "Traceback" not in result.stderr

@@ -544,6 +544,14 @@ class DaskExecutorParams(PluginParams):
                                 "LocalCluster of run.workers processes on this machine")
     connect_timeout_s: float = Field(10.0, gt=0, le=600, description="seconds to reach the "
                                      "scheduler before the run fails")
+    # A task costs dask ~5-7 ms of CPU in the scheduler, the client and the worker together
+    # (an empty task, LocalCluster of 2 on this 2-core machine: docs/benchmarks.md), so one
+    # item a task would cost a 30 ms Monte Carlo case 20 %; a chunk of 0.25 s pays it once for
+    # all its items (dask's advice: tasks of 100 ms or more), and the items in flight stay a
+    # fraction of a second of work per worker.
+    task_s: float = Field(0.25, ge=0, le=60, description="seconds of work a task aims at: the "
+                          "items go in chunks of about this much (at the batch's measured "
+                          "seconds per item); 0: one item a task")
 
 
 class DaskExecutor(Executor):
@@ -568,22 +576,17 @@ class DaskExecutor(Executor):
         return DaskPool(distributed, shared, options, setup, self.params)
 
 
-#: seconds of work a dask task aims at. A task costs dask ~5-7 ms of CPU in the scheduler, the
-#: client and the worker together (an empty task, LocalCluster of 2 on this 2-core machine:
-#: docs/benchmarks.md), so one item a task would cost a 30 ms Monte Carlo case 20 %; a chunk
-#: of 0.25 s pays it once for all its items (dask's advice: tasks of 100 ms or more), and the
-#: items in flight stay a fraction of a second of work per worker.
-DASK_TASK_S = 0.25
 #: tasks in flight per worker thread: one running, one ready to start when it ends
 DASK_TASKS_PER_THREAD = 2
 
 
 class DaskPool(WorkerPool):
     """A batch is sent in chunks of items, one task each, submitted as earlier ones finish:
-    the first chunks are one item each; then a chunk is as many items as DASK_TASK_S holds at
-    the batch's measured seconds per item, and at most a 1 / DASK_TASKS_PER_THREAD share of
-    what is left per worker thread, so that the workers finish together. on_result and
-    progress get each item in the caller's process when its chunk comes back."""
+    the first chunks are one item each; then a chunk is as many items as executor.task_s
+    holds at the batch's measured seconds per item, and at most a 1 / DASK_TASKS_PER_THREAD
+    share of what is left per worker thread, so that the workers finish together. on_result
+    and progress get each item in the caller's process when its chunk comes back: a kill of
+    the run loses the chunks in flight (about 2 x task_s of work per worker thread)."""
 
     def __init__(self, distributed: Any, shared: Any, options: PoolOptions,
                  setup: Callable[[Any], None] | None, params: DaskExecutorParams):
@@ -609,6 +612,7 @@ class DaskPool(WorkerPool):
                                  f"within {params.connect_timeout_s:g} s ({text})") from None
         self._shared = self._client.scatter(shared, broadcast=True, hash=False)
         self._setup = setup
+        self._task_s = params.task_s
 
     def map(self, function: Callable[[Any, Any], Any], items: Sequence[Any],
             progress: Callable[[int], None] | None = None,
@@ -629,7 +633,7 @@ class DaskPool(WorkerPool):
                     chunk = [alone.pop()]
                 else:
                     size = 1 if counted == 0 else max(1, min(
-                        round(DASK_TASK_S * counted / max(seconds, 1e-9)),
+                        round(self._task_s * counted / max(seconds, 1e-9)),
                         math.ceil(len(todo) / (DASK_TASKS_PER_THREAD * threads))))
                     chunk = [todo.pop() for _ in range(min(size, len(todo)))]
                 future = self._client.submit(_dask_chunk, function, self._shared, self._setup,
