@@ -1,7 +1,9 @@
 """The executors (aga_studio.contracts.Executor): the local pool's results, progress,
-cancellation and crash isolation on real processes, and a misbehaving aerodynamics plugin
-(tests/data/misbehaving_plugin, installed with a real `pip install`) through the real CLI: every
-fault -> its exit status and its line."""
+cancellation and crash isolation on real processes; the dask executor's chunks, errors,
+cancellation and a worker killed inside a chunk on a real LocalCluster; a misbehaving
+aerodynamics plugin (tests/data/misbehaving_plugin, installed with a real `pip install`) through
+the real CLI: every fault -> its exit status and its line; the rows of every executor bit for
+bit."""
 
 from __future__ import annotations
 
