@@ -33,6 +33,7 @@ import signal
 import threading
 import time
 import traceback
+import uuid
 import weakref
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -610,7 +611,15 @@ class DaskPool(WorkerPool):
             text = " ".join(str(error).split())
             raise UserInputError(f"executor.address: no Dask scheduler answered at {address!r} "
                                  f"within {params.connect_timeout_s:g} s ({text})") from None
-        self._shared = self._client.scatter(shared, broadcast=True, hash=False)
+        # The shared object travels as one pickled blob (dask's pickle: cloudpickle where pickle
+        # cannot, all in band) that each worker unpickles once (_worker_shared): a plain copy,
+        # as a forked worker's. Scattered as it is, dask sends its arrays as out-of-band
+        # frames, and the Monte Carlo cases flew on that copy with ~50 % more CPU
+        # (measured: docs/benchmarks.md).
+        from distributed.protocol.pickle import dumps
+
+        blob = (uuid.uuid4().hex, dumps(shared))
+        self._shared = self._client.scatter(blob, broadcast=True, hash=False)
         self._setup = setup
         self._task_s = params.task_s
 
@@ -690,10 +699,26 @@ class DaskPool(WorkerPool):
             self._cluster = None
 
 
-_SET_UP_IN_THIS_WORKER: set[int] = set()  # ids of the scattered objects set up here
+_WORKER_SHARED: dict[str, Any] = {}  # this dask worker's copy of a pool's shared object
 
 
-def _dask_chunk(function: Callable[[Any, Any], Any], shared: Any,
+def _worker_shared(blob: tuple[str, bytes], setup: Callable[[Any], None] | None) -> Any:
+    """The shared object of the pool whose blob (token, pickled bytes) this is: unpickled
+    and set up once in this worker, kept for the pool's next tasks (one pool's at a time, so
+    that a long-lived cluster does not keep every past run's)."""
+    token, data = blob
+    if token not in _WORKER_SHARED:
+        from distributed.protocol.pickle import loads
+
+        _WORKER_SHARED.clear()
+        shared = loads(data)
+        if setup is not None:
+            setup(shared)
+        _WORKER_SHARED[token] = shared
+    return _WORKER_SHARED[token]
+
+
+def _dask_chunk(function: Callable[[Any, Any], Any], blob: tuple[str, bytes],
                 setup: Callable[[Any], None] | None, chunk: list[tuple[int, Any]]
                 ) -> tuple[list[tuple[int, Any, ItemFailure | None]], float]:
     """A task: (index, value, failure) for each (index, item) of the chunk, as a local worker
@@ -702,9 +727,7 @@ def _dask_chunk(function: Callable[[Any, Any], Any], shared: Any,
     where = f"in dask worker process {os.getpid()}"
     outcomes: list[tuple[int, Any, ItemFailure | None]] = []
     try:
-        if setup is not None and id(shared) not in _SET_UP_IN_THIS_WORKER:
-            setup(shared)
-            _SET_UP_IN_THIS_WORKER.add(id(shared))  # the worker keeps the object: one setup
+        shared = _worker_shared(blob, setup)
     except BaseException as error:  # the chunk's first item reports it: the batch stops
         index = chunk[0][0]
         return [(index, None, _picklable(_raised(index, error, where)))], 0.0
