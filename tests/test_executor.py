@@ -407,6 +407,9 @@ def test_dask_sends_quick_items_in_chunks_and_reports_each_once_in_this_process(
     # (microsecond items: DASK_TASK_S never binds): about 4 + log(396) / log(4 / 3) + 4 = 29
     assert 4 < len(tasks) < 60, len(tasks)
     assert [r.value for r in dask_pool.map(_square, [3, 1])] == [19, 11]  # the same pool
+    # the workers run with glibc's malloc defaults, as a local worker (docs/benchmarks.md)
+    trim = dask_pool._client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+    assert len(trim) == 2 and set(trim.values()) == {None}
 
 
 @pytest.mark.slow

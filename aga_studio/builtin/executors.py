@@ -597,9 +597,15 @@ class DaskPool(WorkerPool):
         if address is None:
             import dask
 
-            # no dashboard shows a profile: the workers' statistical profiler (a look at the
-            # task's stack every 10 ms, under the GIL) would cost the cases ~20 % for nothing
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
+            # Two of dask's defaults for its workers cost the cases CPU for nothing here
+            # (docs/benchmarks.md): MALLOC_TRIM_THRESHOLD_=65536, which dask's nanny sets so
+            # that freed memory goes back to the system at once, made a Monte Carlo case cost
+            # 1.6x the CPU (the case allocates and frees arrays all along: glibc's default,
+            # as a local worker has it); and the statistical profiler (a look at the task's
+            # stack every 10 ms, under the GIL), which no dashboard shows here (~20 %).
+            with dask.config.set({
+                    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                    "distributed.worker.profile.enabled": False}):
                 self._cluster = distributed.LocalCluster(
                     n_workers=options.workers, threads_per_worker=1, processes=True,
                     host="127.0.0.1", dashboard_address=None)
@@ -613,9 +619,8 @@ class DaskPool(WorkerPool):
                                  f"within {params.connect_timeout_s:g} s ({text})") from None
         # The shared object travels as one pickled blob (dask's pickle: cloudpickle where pickle
         # cannot, all in band) that each worker unpickles once (_worker_shared): a plain copy,
-        # as a forked worker's. Scattered as it is, dask sends its arrays as out-of-band
-        # frames, and the Monte Carlo cases flew on that copy with ~50 % more CPU
-        # (measured: docs/benchmarks.md).
+        # as a forked worker's (scattered as it is, its arrays travel as out-of-band frames;
+        # the cases measured slower on that copy, in a run that had the malloc setting above).
         from distributed.protocol.pickle import dumps
 
         blob = (uuid.uuid4().hex, dumps(shared))
