@@ -597,12 +597,12 @@ class DaskPool(WorkerPool):
         if address is None:
             import dask
 
-            # Two of dask's defaults for its workers cost the cases CPU for nothing here
-            # (docs/benchmarks.md): MALLOC_TRIM_THRESHOLD_=65536, which dask's nanny sets so
-            # that freed memory goes back to the system at once, made a Monte Carlo case cost
-            # 1.6x the CPU (the case allocates and frees arrays all along: glibc's default,
-            # as a local worker has it); and the statistical profiler (a look at the task's
-            # stack every 10 ms, under the GIL), which no dashboard shows here (~20 %).
+            # The workers as a local worker runs: glibc's malloc defaults, not the
+            # MALLOC_TRIM_THRESHOLD_=65536 that dask's nanny sets so that freed memory goes back
+            # to the system at once (the cases allocate and free arrays all along; one local run
+            # with it set took 54.8 s of CPU for 1000 cases, against 33.9-52.7 s without:
+            # docs/benchmarks.md); and no statistical profiler (a look at the task's stack every
+            # 10 ms, under the GIL: ~20 % of a case), which no dashboard shows here.
             with dask.config.set({
                     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
                     "distributed.worker.profile.enabled": False}):
