@@ -24,6 +24,7 @@ process group: the parent ends them. With one worker the items run in the caller
 from __future__ import annotations
 
 import ctypes
+import logging
 import math
 import multiprocessing
 import os
@@ -32,6 +33,7 @@ import signal
 import threading
 import time
 import traceback
+import uuid
 import weakref
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -59,6 +61,8 @@ ACTIVITY_BYTES = 200
 MAX_EMPTY_DEATHS = 3
 #: seconds between two looks at timeouts, progress and cancellation while a batch runs
 POLL_S = 0.25
+
+log = logging.getLogger("aga_studio")
 
 _ACTIVITY: Any = None  # this process's activity cell (a worker's, or the in-process pool's)
 
@@ -541,13 +545,23 @@ class DaskExecutorParams(PluginParams):
                                 "LocalCluster of run.workers processes on this machine")
     connect_timeout_s: float = Field(10.0, gt=0, le=600, description="seconds to reach the "
                                      "scheduler before the run fails")
+    # A task costs dask ~5-7 ms of CPU in the scheduler, the client and the worker together
+    # (an empty task, LocalCluster of 2 on this 2-core machine: docs/benchmarks.md), so one
+    # item a task would cost a 30 ms Monte Carlo case 20 %; a chunk of 0.25 s pays it once for
+    # all its items (dask's advice: tasks of 100 ms or more), and the items in flight stay a
+    # fraction of a second of work per worker.
+    task_s: float = Field(0.25, ge=0, le=60, description="seconds of work a task aims at: the "
+                          "items go in chunks of about this much (at the batch's measured "
+                          "seconds per item); 0: one item a task")
 
 
 class DaskExecutor(Executor):
     """Batches on a dask.distributed cluster (`pip install "aga-studio[dask]"`): the shared
-    object is scattered to every worker once; each item is a task. A worker that dies has its
-    tasks recomputed by the scheduler elsewhere (up to its allowed failures, then the item fails
-    as `died`). The per-item timeout is not enforced here (tasks run in the workers' threads)."""
+    object is scattered to every worker once; the items go in chunks, a task each (DaskPool).
+    A worker that dies has its tasks recomputed by the scheduler elsewhere (up to its allowed
+    failures; then the chunk's items go again one a task, and the item that kills its workers
+    fails as `died`). The per-item timeout is not enforced here (tasks run in the workers'
+    threads)."""
 
     Params = DaskExecutorParams
     params: DaskExecutorParams
@@ -563,16 +577,38 @@ class DaskExecutor(Executor):
         return DaskPool(distributed, shared, options, setup, self.params)
 
 
+#: tasks in flight per worker thread: one running, one ready to start when it ends
+DASK_TASKS_PER_THREAD = 2
+
+
 class DaskPool(WorkerPool):
+    """A batch is sent in chunks of items, one task each, submitted as earlier ones finish:
+    the first chunks are one item each; then a chunk is as many items as executor.task_s
+    holds at the batch's measured seconds per item, and at most a 1 / DASK_TASKS_PER_THREAD
+    share of what is left per worker thread, so that the workers finish together. on_result
+    and progress get each item in the caller's process when its chunk comes back: a kill of
+    the run loses the chunks in flight (about 2 x task_s of work per worker thread)."""
+
     def __init__(self, distributed: Any, shared: Any, options: PoolOptions,
                  setup: Callable[[Any], None] | None, params: DaskExecutorParams):
         self._distributed = distributed
         self._cluster = None
         address = params.address
         if address is None:
-            self._cluster = distributed.LocalCluster(
-                n_workers=options.workers, threads_per_worker=1, processes=True,
-                host="127.0.0.1", dashboard_address=None)
+            import dask
+
+            # The workers as a local worker runs: glibc's malloc defaults, not the
+            # MALLOC_TRIM_THRESHOLD_=65536 that dask's nanny sets so that freed memory goes back
+            # to the system at once (the cases allocate and free arrays all along; one local run
+            # with it set took 54.8 s of CPU for 1000 cases, against 33.9-52.7 s without:
+            # docs/benchmarks.md); and no statistical profiler (a look at the task's stack every
+            # 10 ms, under the GIL: ~20 % of a case), which no dashboard shows here.
+            with dask.config.set({
+                    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                    "distributed.worker.profile.enabled": False}):
+                self._cluster = distributed.LocalCluster(
+                    n_workers=options.workers, threads_per_worker=1, processes=True,
+                    host="127.0.0.1", dashboard_address=None)
             address = self._cluster.scheduler_address
         try:
             self._client = distributed.Client(address, timeout=params.connect_timeout_s)
@@ -581,38 +617,80 @@ class DaskPool(WorkerPool):
             text = " ".join(str(error).split())
             raise UserInputError(f"executor.address: no Dask scheduler answered at {address!r} "
                                  f"within {params.connect_timeout_s:g} s ({text})") from None
-        self._shared = self._client.scatter(shared, broadcast=True, hash=False)
+        # The shared object travels as one pickled blob (dask's pickle: cloudpickle where pickle
+        # cannot, all in band) that each worker unpickles once (_worker_shared): a plain copy,
+        # as a forked worker's (scattered as it is, its arrays travel as out-of-band frames;
+        # the cases measured slower on that copy, in a run that had the malloc setting above).
+        from distributed.protocol.pickle import dumps
+
+        blob = (uuid.uuid4().hex, dumps(shared))
+        self._shared = self._client.scatter(blob, broadcast=True, hash=False)
         self._setup = setup
+        self._task_s = params.task_s
 
     def map(self, function: Callable[[Any, Any], Any], items: Sequence[Any],
             progress: Callable[[int], None] | None = None,
             cancel: Callable[[], bool] | None = None,
             timeout_s: float = math.inf,
             on_result: Callable[[ItemResult], None] | None = None) -> list[ItemResult]:
-        futures = [self._client.submit(_dask_item, function, self._shared, self._setup, index,
-                                       item, pure=False) for index, item in enumerate(items)]
-        index_of = {future.key: index for index, future in enumerate(futures)}
         results: list[ItemResult | None] = [None] * len(items)
+        todo = list(range(len(items)))[::-1]  # popped from the end: the items' order
+        alone: list[int] = []  # items of a chunk whose workers kept dying: one a task now
+        in_flight: dict[str, tuple[Any, list[int]]] = {}  # task key -> (future, indices)
+        finished = self._distributed.as_completed()
+        seconds, counted = 0.0, 0  # the function's time over the items that came back
+        threads = max(1, sum(self._client.nthreads().values()))
+
+        def submit() -> None:
+            while (todo or alone) and len(in_flight) < DASK_TASKS_PER_THREAD * threads:
+                if alone:
+                    chunk = [alone.pop()]
+                else:
+                    size = 1 if counted == 0 else max(1, min(
+                        round(self._task_s * counted / max(seconds, 1e-9)),
+                        math.ceil(len(todo) / (DASK_TASKS_PER_THREAD * threads))))
+                    chunk = [todo.pop() for _ in range(min(size, len(todo)))]
+                future = self._client.submit(_dask_chunk, function, self._shared, self._setup,
+                                             [(index, items[index]) for index in chunk],
+                                             pure=False)
+                in_flight[future.key] = (future, chunk)
+                finished.add(future)
+
+        def record(result: ItemResult) -> None:
+            results[result.index] = result
+            if on_result is not None:
+                on_result(result)
+            if progress is not None:
+                progress(1)
+
+        stop = False
         try:
-            for future in self._distributed.as_completed(futures):
-                index = index_of[future.key]
+            submit()
+            for future in finished:
+                _, chunk = in_flight.pop(future.key)
                 try:
-                    _, value, failure = future.result()
+                    outcomes, elapsed = future.result()
                 except self._distributed.KilledWorker as error:
-                    value, failure = None, ItemFailure(index, "died", f"dask worker died "
-                                                       f"({' '.join(str(error).split())})")
-                except Exception as error:  # the task itself erred (its setup, a pickle)
-                    value, failure = None, _picklable(_raised(index, error, "in a dask worker"))
-                results[index] = result = ItemResult(index, value, failure)
-                if on_result is not None:
-                    on_result(result)
-                if progress is not None:
-                    progress(1)
-                stop = failure is not None and failure.kind == "raised"
+                    if len(chunk) > 1:  # find the item that kills them: one a task
+                        log.info("dask: the workers of a chunk of %d items died; its items go "
+                                 "again, one a task", len(chunk))
+                        alone.extend(chunk[::-1])
+                        submit()
+                        continue
+                    why = f"dask worker died ({' '.join(str(error).split())})"
+                    outcomes, elapsed = [(chunk[0], None, ItemFailure(chunk[0], "died", why))], 0.0
+                except Exception as error:  # the task itself erred (a pickle)
+                    outcomes, elapsed = [(index, None, _picklable(_raised(
+                        index, error, "in a dask worker"))) for index in chunk], 0.0
+                seconds, counted = seconds + elapsed, counted + len(outcomes)
+                for index, value, failure in outcomes:
+                    record(ItemResult(index, value, failure))
+                    stop = stop or (failure is not None and failure.kind == "raised")
                 if stop or (cancel is not None and cancel()):
                     break
+                submit()
         finally:
-            self._client.cancel([f for f, r in zip(futures, results, strict=True) if r is None])
+            self._client.cancel([future for future, _ in in_flight.values()])
         return [result if result is not None else _cancelled(index)
                 for index, result in enumerate(results)]
 
@@ -626,18 +704,43 @@ class DaskPool(WorkerPool):
             self._cluster = None
 
 
-_SET_UP_IN_THIS_WORKER: set[int] = set()  # ids of the scattered objects set up here
+_WORKER_SHARED: dict[str, Any] = {}  # this dask worker's copy of a pool's shared object
 
 
-def _dask_item(function: Callable[[Any, Any], Any], shared: Any,
-               setup: Callable[[Any], None] | None, index: int, item: Any
-               ) -> tuple[int, Any, ItemFailure | None]:
-    """A task: (index, value, failure) as a local worker sends it."""
-    try:
-        if setup is not None and id(shared) not in _SET_UP_IN_THIS_WORKER:
+def _worker_shared(blob: tuple[str, bytes], setup: Callable[[Any], None] | None) -> Any:
+    """The shared object of the pool whose blob (token, pickled bytes) this is: unpickled
+    and set up once in this worker, kept for the pool's next tasks (one pool's at a time, so
+    that a long-lived cluster does not keep every past run's)."""
+    token, data = blob
+    if token not in _WORKER_SHARED:
+        from distributed.protocol.pickle import loads
+
+        _WORKER_SHARED.clear()
+        shared = loads(data)
+        if setup is not None:
             setup(shared)
-            _SET_UP_IN_THIS_WORKER.add(id(shared))  # the worker keeps the object: one setup
-        return index, function(shared, item), None
-    except BaseException as error:
-        return index, None, _picklable(_raised(index, error,
-                                               f"in dask worker process {os.getpid()}"))
+        _WORKER_SHARED[token] = shared
+    return _WORKER_SHARED[token]
+
+
+def _dask_chunk(function: Callable[[Any, Any], Any], blob: tuple[str, bytes],
+                setup: Callable[[Any], None] | None, chunk: list[tuple[int, Any]]
+                ) -> tuple[list[tuple[int, Any, ItemFailure | None]], float]:
+    """A task: (index, value, failure) for each (index, item) of the chunk, as a local worker
+    sends them, up to the first item that raises (the batch stops: the rest are cancelled); and
+    the seconds the function took over them (the setup apart)."""
+    where = f"in dask worker process {os.getpid()}"
+    outcomes: list[tuple[int, Any, ItemFailure | None]] = []
+    try:
+        shared = _worker_shared(blob, setup)
+    except BaseException as error:  # the chunk's first item reports it: the batch stops
+        index = chunk[0][0]
+        return [(index, None, _picklable(_raised(index, error, where)))], 0.0
+    started = time.perf_counter()
+    for index, item in chunk:
+        try:
+            outcomes.append((index, function(shared, item), None))
+        except BaseException as error:
+            outcomes.append((index, None, _picklable(_raised(index, error, where))))
+            break
+    return outcomes, time.perf_counter() - started
