@@ -49,7 +49,10 @@ class PluginParams(BaseModel):
     Every float is finite (inf and nan are refused) unless its field says otherwise with
     ``Field(allow_inf_nan=True)``; a bool is refused where a number is expected."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # defer_build: a model's validator is built at its first validation, not when its module is
+    # imported (aga-studio plugins imports every plugin module: ~56 models)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False,
+                              defer_build=True)
 
     @field_validator("*", mode="before")
     @classmethod

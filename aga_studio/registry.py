@@ -50,9 +50,16 @@ def _distribution(entry_point: metadata.EntryPoint) -> tuple[str, str]:
 
 
 @cache
+def _plugin_entry_points() -> metadata.EntryPoints:
+    """Every distribution's entry points, read once: a query by group reads them all again
+    (~10 ms a kind in an environment of ~200 distributions)."""
+    return metadata.entry_points()
+
+
+@cache
 def _entry_points(kind: str) -> tuple[metadata.EntryPoint, ...]:
     # Same name registered twice: keep both so that the conflict is reported, not hidden.
-    return tuple(metadata.entry_points(group=ENTRY_POINT_PREFIX + kind))
+    return tuple(_plugin_entry_points().select(group=ENTRY_POINT_PREFIX + kind))
 
 
 def _check_kind(kind: str) -> None:
