@@ -23,10 +23,10 @@ import time
 import numpy as np
 from machine import print_machine
 
-from aga_studio.physics.gas import CEAEquilibriumGas, FlightCondition, PerfectGas, build_tables
+from aga_studio.physics.gas import CEAEquilibriumGas, PerfectGas, TableCondition, build_tables
 from aga_studio.physics.gas import tables as tb
 
-CONDITION = FlightCondition(velocity=11200.0, density=5.0e-4, temperature=200.0)
+CONDITION = TableCondition(velocity=11200.0, density=5.0e-4, temperature=200.0)
 BUILD_TARGET_S = 0.5
 LOOKUP_TARGET_PER_S = 1.0e7
 CACHED_TARGET_S = 5.0e-3
