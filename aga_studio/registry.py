@@ -50,9 +50,10 @@ def _distribution(entry_point: metadata.EntryPoint) -> tuple[str, str]:
 
 
 @cache
-def _plugin_entry_points() -> metadata.EntryPoints:
+def _plugin_entry_points() -> Any:
     """Every distribution's entry points, read once: a query by group reads them all again
-    (~10 ms a kind in an environment of ~200 distributions)."""
+    (~10 ms a kind in an environment of ~200 distributions). Any: Python 3.11 returns them as
+    SelectableGroups, 3.12 as EntryPoints; both select(group=...)."""
     return metadata.entry_points()
 
 
