@@ -33,7 +33,7 @@ from aga_studio.builtin.executors import (
     raise_failure,
     report_activity,
 )
-from aga_studio.contracts import PoolOptions
+from aga_studio.contracts import ItemFailure, PoolOptions
 from conftest import REPO, make_venv, pip_install, run_cli
 
 
@@ -157,15 +157,22 @@ def test_an_item_past_its_timeout_is_killed_and_fails_alone(pool):
     assert 1.0 <= elapsed < 10.0  # killed at the timeout, not after the hour
 
 
-def test_an_item_that_raises_stops_the_batch_and_comes_back_with_its_traceback(pool):
+def _raise_stops_the_batch(pool, where: str) -> ItemFailure:
+    """Three good items, one that raises, then 200 naps: the raise comes back as item 3 with
+    the worker's traceback (`where` names the worker), and the naps after it are cancelled."""
     items = [("ok", i) for i in range(3)] + [("raise", 0)] + [("nap", i) for i in range(200)]
     results = pool.map(_misbehave, items)
     failure = results[3].failure
-    assert failure is not None and failure.kind == "raised"
+    assert failure is not None and failure.kind == "raised" and failure.index == 3
     assert failure.message == "ZeroDivisionError: division by zero"
-    assert "in worker process" in failure.traceback and "_misbehave" in failure.traceback
+    assert where in failure.traceback and "_misbehave" in failure.traceback
     cancelled = [r for r in results if r.failure is not None and r.failure.kind == "cancelled"]
     assert cancelled, "the batch went on after the bug"  # 200 naps of 20 ms: 2 s on 2 workers
+    return failure
+
+
+def test_an_item_that_raises_stops_the_batch_and_comes_back_with_its_traceback(pool):
+    failure = _raise_stops_the_batch(pool, "in worker process")
     with pytest.raises(ZeroDivisionError) as raised:
         raise_failure(failure)
     assert "_misbehave" in str(raised.value.__cause__)  # the worker's traceback as the cause
@@ -414,14 +421,7 @@ def test_dask_sends_quick_items_in_chunks_and_reports_each_once_in_this_process(
 
 @pytest.mark.slow
 def test_dask_an_item_that_raises_stops_the_batch_and_cancel_stops_it(dask_pool):
-    items = [("ok", i) for i in range(3)] + [("raise", 0)] + [("nap", i) for i in range(200)]
-    results = dask_pool.map(_misbehave, items)
-    failure = results[3].failure
-    assert failure is not None and failure.kind == "raised" and failure.index == 3
-    assert failure.message == "ZeroDivisionError: division by zero"
-    assert "in dask worker process" in failure.traceback and "_misbehave" in failure.traceback
-    cancelled = [r for r in results if r.failure is not None and r.failure.kind == "cancelled"]
-    assert cancelled, "the batch went on after the bug"  # 200 naps of 20 ms: 2 s on 2 workers
+    failure = _raise_stops_the_batch(dask_pool, "in dask worker process")
     with pytest.raises(ZeroDivisionError) as raised:
         raise_failure(failure)
     # the worker's frames: in the exception's own traceback (dask pickles it, with tblib)

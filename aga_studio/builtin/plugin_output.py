@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -30,9 +30,6 @@ from aga_studio.physics.atmosphere import AtmosphereState
 from aga_studio.physics.gas.tables import FlowTables
 from aga_studio.physics.glide import GlideResult
 from aga_studio.physics.heating import HeatingResult
-
-if TYPE_CHECKING:  # casadi: imported by the check of symbolic models
-    pass
 
 #: violation of a design whose evaluation a plugin could not complete (no smoother measure)
 PLUGIN_FAILURE_VIOLATION = 1.0e6

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -41,9 +40,6 @@ from aga_studio.physics.flyby import (
 from aga_studio.physics.point_mass import planar_rates
 from aga_studio.trajectory.ocp import OptimalControlProblem, TrajectoryGuess
 from aga_studio.trajectory.smooth import SmoothTable, smooth_abs
-
-if TYPE_CHECKING:  # casadi (~0.2 s) is imported by the functions that build expressions
-    pass
 
 STATE_NAMES = ("altitude_m", "lon_rad", "speed_m_s", "gamma_rad")
 CONTROL_NAMES = ("lambda",)

@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from pydantic import Field
 
 from aga_studio.contracts import PluginParams, Study, StudyContext
 from aga_studio.physics.flyby import gravity_assist
-
-if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
-    pass
 
 
 class GravityAssistParams(PluginParams):

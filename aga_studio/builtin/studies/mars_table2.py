@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import shutil
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from pydantic import Field
@@ -36,9 +36,6 @@ from aga_studio.contracts import (
 )
 from aga_studio.errors import RunFailed
 from aga_studio.optim.state import run as run_population
-
-if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
-    pass
 
 SHAPE_VARIABLES = ("theta_deg", "delta_deg", "m", "n")
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 from pydantic import Field
 
@@ -10,9 +10,6 @@ from aga_studio.builtin.figures import three_views
 from aga_studio.contracts import GeometryModel, PluginParams, Study, StudyContext
 from aga_studio.physics.mesh_io import mesh_lawgs_objects, write_lawgs, write_stl, write_vtk
 from aga_studio.store import atomic_path
-
-if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tables
-    pass
 
 MeshFormat = Literal["lawgs", "stl", "stl_ascii", "vtk"]
 
