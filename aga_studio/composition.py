@@ -10,7 +10,7 @@ from __future__ import annotations
 import itertools
 import os
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +26,7 @@ from hydra.core.override_parser.types import Override, OverrideType
 from hydra.core.plugins import Plugins
 from hydra.errors import HydraException, OverrideParseException
 from hydra.plugins.search_path_plugin import SearchPathPlugin
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from aga_studio.errors import UserInputError, did_you_mean
@@ -151,21 +151,20 @@ def _check_group_choice(loader: Any, override: Override) -> None:
                              f"{', '.join(options) or 'none'}")
 
 
-def _keys_a_block_takes(config: Mapping[str, Any], parent: list[str]) -> tuple[list[str], set[str]]:
-    """The keys the composed block at `parent` has, and those its model accepts (a plugin's
-    parameters, the fields of the planet, material and run blocks); the latter may be added
-    with +KEY=VALUE, anything else would be refused by the validation."""
+def _keys_a_block_takes(block: str | None, node: Any) -> tuple[list[str], set[str]]:
+    """The keys the composed block `node` (named `block` at the config's top level, else None)
+    has, and those its model accepts (a plugin's parameters, the fields of the planet, material
+    and run blocks); the latter may be added with +KEY=VALUE, anything else would be refused by
+    the validation."""
     from pydantic import BaseModel
 
     from aga_studio.spec import MODEL_GROUPS, RootSpec
 
-    node: Any = config
-    for part in parent:
-        node = node.get(part) if isinstance(node, Mapping) else None
-    present = [str(key) for key in node] if isinstance(node, Mapping) else []
+    if not isinstance(node, DictConfig):
+        return [], set()
+    present = [str(key) for key in node]
     accepted: set[str] = set()
-    if len(parent) == 1 and isinstance(node, Mapping):
-        block = parent[0]
+    if block is not None:
         try:
             if block == "study":
                 accepted = set(plugin_class("study", str(node.get("runner"))).Params.model_fields)
@@ -180,17 +179,18 @@ def _keys_a_block_takes(config: Mapping[str, Any], parent: list[str]) -> tuple[l
     return present, accepted
 
 
-def _unknown_key_line(key: str, job: list[str]) -> str:
+def _unknown_key_line(key: str, job: list[str], error: OmegaConfBaseException | None) -> str:
     """`KEY=VALUE: unknown key` with what the block takes: a close match (difflib), or the +KEY
-    form when the key is one the block's model accepts but its config file does not set."""
+    form when the key is one the block's model accepts but its config file does not set.
+
+    The block is the composed node OmegaConf's error names as its parent (`parent_node`, with
+    the failing key's full path in `full_key`), so no second composition is needed to list it;
+    where an intermediate block is missing, the error's node is not the key's parent and no
+    keys are listed."""
     override = next((o for o in job if o.split("=", 1)[0] == key), key)
-    others = [o for o in job if o is not override]
-    try:
-        config = compose_job_config(others)
-    except (HydraException, OmegaConfBaseException, UserInputError):
-        config = {}
     *parent, name = key.split(".")
-    present, accepted = _keys_a_block_takes(config, parent)
+    node = error.parent_node if error is not None and error.full_key == key else None
+    present, accepted = _keys_a_block_takes(parent[0] if len(parent) == 1 else None, node)
     prefix = ".".join(parent) + "." if parent else ""
     if name in accepted:
         return (f"{override}: key {key!r} is not set in the composed config; to add it use "
@@ -206,7 +206,9 @@ def _hydra_error_line(error: Exception, job: list[str]) -> str:
     text = " ".join(lines[:3])
     missing_key = re.search(r"Could not override '([^']+)'", text)
     if missing_key:
-        return _unknown_key_line(missing_key.group(1), job)
+        cause = error.__cause__
+        return _unknown_key_line(missing_key.group(1), job,
+                                 cause if isinstance(cause, OmegaConfBaseException) else None)
     if "hydra/launcher" in text:
         text += " (the joblib and submitit launchers come with: pip install 'aga-studio[cluster]')"
     return text
