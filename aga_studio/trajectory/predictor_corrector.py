@@ -90,6 +90,12 @@ EXIT_FADE_M = 40e3
 #: the dive ends where the heating reaches this fraction of the limit (or the hold altitude, or
 #: the bottom of the plunge)
 DIVE_END_HEATING = 0.98
+#: the law's phases blend, so that the command (and so J) is continuous in the parameters: a
+#: switch tested once per prediction step makes J a staircase in the parameter that times it
+#: (measured: J piecewise constant in V_2 over the ~8 m/s lost in one step). The dive blends
+#: into the hold as the heating rises from DIVE_BLEND_HEATING to DIVE_END_HEATING of the limit,
+#: the hold into the exit as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S
+EXIT_BLEND_M_S = 50.0
 #: the onboard C_D table, resampled from the model's (a finer one costs seconds of reset in
 #: Python calls; C_D is smooth in both, the linear interpolation's error below 1e-3 relative)
 DRAG_LAMBDA_STEP = 0.05
@@ -167,17 +173,17 @@ def _law(x, t, params, c, log_rho, cl_star, drag, log_q, out):
     balance = g * math.cos(gamma) - speed * speed * math.cos(gamma) / radius
     lam = c[_LAM_LOW]
     if lift_scale > 0.0:
+        # descend to h_hold and hold it: a flight-path angle toward the altitude, reached by
+        # the inner loop
+        gamma_hold = math.asin(max(-0.5, min(0.5, -c[_K_HOLD] * (h - params[0]) / speed)))
+        lam_hold = (speed * c[_K_GAMMA] * (gamma_hold - gamma) + balance) / lift_scale
+        # the exit at lambda_3, fading linearly with the climb above h_hold; blended in from
+        # the hold's as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S
+        lam_exit = params[2] * min(max(1.0 - (h - params[0]) / EXIT_FADE_M, 0.0), 1.0)
+        to_exit = min(max((params[1] - speed) / EXIT_BLEND_M_S, 0.0), 1.0)
+        lam = lam_hold + to_exit * (lam_exit - lam_hold)
         if params[4] > 0.0:  # the dive at lambda_1
-            gamma_target = math.nan
             lam = params[3] * t / DIVE_RAMP_S
-        elif speed > params[1]:  # descend to h_hold and hold it
-            gamma_target = math.asin(max(-0.5, min(0.5, -c[_K_HOLD] * (h - params[0])
-                                                   / speed)))
-        else:  # the exit at lambda_3, fading linearly with the climb above h_hold
-            gamma_target = math.nan
-            lam = params[2] * min(max(1.0 - (h - params[0]) / EXIT_FADE_M, 0.0), 1.0)
-        if not math.isnan(gamma_target):
-            lam = (speed * c[_K_GAMMA] * (gamma_target - gamma) + balance) / lift_scale
         if dq_drho > 0.0 and dln_rho_dh < 0.0:
             # the heating guard: d ln q/dt = dq_drho dln_rho_dh hdot + dq_dv Vdot
             # = -k_path (ln q - ln q_limit), never deeper than that; Vdot with the drag at the
