@@ -90,11 +90,10 @@ EXIT_FADE_M = 40e3
 #: the dive ends where the heating reaches this fraction of the limit (or the hold altitude, or
 #: the bottom of the plunge)
 DIVE_END_HEATING = 0.98
-#: the law's phases blend, so that the command (and so J) is continuous in the parameters: a
-#: switch tested once per prediction step makes J a staircase in the parameter that times it
-#: (measured: J piecewise constant in V_2 over the ~8 m/s lost in one step). The dive blends
-#: into the hold as the heating rises from DIVE_BLEND_HEATING to DIVE_END_HEATING of the limit,
-#: the hold into the exit as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S
+#: the hold blends into the exit as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S, so that
+#: the command (and so J) is continuous in V_2: a switch at V_2 tested once per prediction step
+#: made J a staircase in V_2 (measured: J constant over the ~8 m/s lost in one step, and the
+#: corrector's parabola through three steps of it ran V_2 up and down by tens of m/s)
 EXIT_BLEND_M_S = 50.0
 #: the onboard C_D table, resampled from the model's (a finer one costs seconds of reset in
 #: Python calls; C_D is smooth in both, the linear interpolation's error below 1e-3 relative)
