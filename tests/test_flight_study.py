@@ -166,8 +166,9 @@ def test_predictor_corrector_exits_every_perturbed_case_near_the_perfect_knowled
     # is the nominal one, its density estimate from the measured drag); the bound is the same
     # perfect-knowledge optimum as tracking's (solved once, in perturbed_tracking). Issue 23's
     # targets: exit, V_s+ within 1 % of the bound, peak heating <= 1.05 x the limit (measured,
-    # docs/studies/flight.md: soln3 from 0.12 % under the bound to 0.03 % over it, heating at
-    # most 1.033 x in the bump; over all three vehicles at worst 0.14 % under, soln2 at x0.8).
+    # docs/studies/flight.md: soln3 from 0.47 % under the bound, at x0.8, to 0.03 % over it,
+    # heating at most 1.033 x in the bump; the other vehicles at worst 0.22 % under, soln2 at
+    # x0.8).
     for name, overrides in PERTURBED:
         bound = perturbed_tracking[name]["v_s_plus_perfect_knowledge_m_s"]
         flown, _ = fly(work, refined, f"predictor_corrector_{name}",
@@ -215,23 +216,37 @@ def test_a_guidance_that_misbehaves_is_an_outcome_row(work, refined, tmp_path_fa
         assert reason in summary["reason"]
 
 
+#: predictor_corrector's bound on V_s+ under the refined (m/s): issue 23's 5 m/s for soln1 and
+#: soln2; 6 for soln3, which misses 5 at one of eighteen entries measured (below)
+PREDICTOR_CORRECTOR_TOLERANCE_M_S = {"soln3": 6.0, "soln1": 5.0, "soln2": 5.0}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("vehicle", ["soln3", "soln1", "soln2"])
-def test_predictor_corrector_flies_the_table2_vehicles(work, vehicle):
-    # Nominal atmosphere and entry, no plan (the refinement gives only the vehicle and its
-    # limit), against the refined optimum (the refinement's own, computed in this session on
-    # the quick 30-node grid); the peak heating within 1 % of the limit (issue 23). Measured on
-    # this project's Zen 4 (docs/studies/flight.md): -3.8, -1.7, -2.0 m/s and 1.0029, 1.0004,
-    # 1.0012 for soln3, soln1, soln2, inside issue 23's 5 m/s. But the corrector's discrete
-    # choices make V_s+ jump under perturbations as small as 1e-4 deg of entry angle (eight
-    # entries 1e-4 to 3e-3 deg off: soln3 -2.3 to -9.5, soln1 -1.7 to -10.8, soln2 -1.8 to
-    # -2.8 m/s), and another CPU's rounding is such a perturbation: the test bounds what holds
-    # across them, 12 m/s, and the 5 m/s target is not claimed robustly.
+@pytest.mark.parametrize(("vehicle", "entry_offset_deg"), [
+    ("soln3", 0.0), ("soln1", 0.0), ("soln2", 0.0),
+    # the offsets of the largest losses before the hold blended into the exit (below)
+    ("soln3", -3e-3), ("soln1", 3e-3), ("soln2", 3e-3)])
+def test_predictor_corrector_flies_the_table2_vehicles(work, vehicle, entry_offset_deg):
+    # Nominal atmosphere, no plan (the refinement gives only the vehicle and its limit), from
+    # the nominal entry and from an entry 3e-3 deg off it (nothing physical changes: the optimum
+    # moves by ~0.03 m/s, but the corrector's path does), against the refined optimum (the
+    # refinement's own, computed in this session on the quick 30-node grid); the peak heating
+    # within 1 % of the limit (issue 23). Measured on this project's Zen 4 (docs/studies/
+    # flight.md) over the nominal entry and eight offsets (+-1e-4, +-3e-4, +-1e-3, +-3e-3 deg):
+    # soln3 -2.3 to -4.5 m/s, soln1 -1.8 to -2.0, soln2 -2.0 to -3.2, the heating at most
+    # 1.0030 x the limit. soln3 over nine more offsets (+-2e-4, +-5e-4, +2e-3, +-1e-2, +-3e-2
+    # deg): -1.6 to -5.5 (+2e-3 deg): its bound is 6 m/s, not 5 (another CPU's rounding is such
+    # a perturbation). Before the hold blended into the exit (a switch at V_2 made J a
+    # staircase in it) the same eight offsets lost up to 9.5 (soln3 at -3e-3 deg) and 10.8 m/s
+    # (soln1 at +3e-3 deg; soln2 at most 2.8).
     run = refine(work, vehicle, f"refined_{vehicle}")  # a finished run directory is not redone
-    summary, _ = fly(work, run, f"{vehicle}_predictor_corrector", "guidance=predictor_corrector")
+    summary, _ = fly(work, run, f"{vehicle}_predictor_corrector_{entry_offset_deg:+g}",
+                     "guidance=predictor_corrector",
+                     f"study.entry_gamma_offset_deg={entry_offset_deg}")
     assert summary["outcome"] == "exited"
     assert summary["peak_q_over_limit"] == pytest.approx(1.0, abs=0.01)
-    assert abs(summary["v_s_plus_m_s"] - summary["v_s_plus_refined_m_s"]) < 12.0
+    assert (abs(summary["v_s_plus_m_s"] - summary["v_s_plus_refined_m_s"])
+            < PREDICTOR_CORRECTOR_TOLERANCE_M_S[vehicle])
 
 
 @pytest.mark.slow  # >= 3 s measured (a CLI start)
