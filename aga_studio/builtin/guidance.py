@@ -185,6 +185,12 @@ class PredictorCorrectorParams(GuidanceParams):
                                     "first cycle (afterwards one per cycle)")
 
 
+#: a cycle whose predicted J falls by more than this below the last cycle's (m/s) searches the
+#: coarse grid again: the largest fall between cycles measured on the nominal passes of Table
+#: 2's vehicles is 68 m/s (the heating penalty moving with the pull-out); in the x0.8 density
+#: the estimate's first cycles dropped J by 130, then 1460 m/s, which the corrector's steps
+#: (3 finite-difference steps of one parameter per cycle) took 25 cycles to climb back
+RESTART_DROP_M_S = 200.0
 #: the first cycle's coarse start: h_hold (m), V_2 (a fraction of the entry speed), lambda_3,
 #: lambda_1 (the dive's lambda DIVE_RAMP_S after the entry)
 START_HOLD_ALTITUDES_M = np.linspace(18e3, 42e3, 7)
@@ -249,6 +255,7 @@ class PredictorCorrectorGuidance(Guidance):
         self._goal = None
         self._profile = None
         self._cycle = 0
+        self.predicted_objective_m_s = math.nan
 
     def command(self, time_s: float, state: np.ndarray,
                 sensed_m_s2: tuple[float, float]) -> tuple[float, float]:
@@ -276,15 +283,20 @@ class PredictorCorrectorGuidance(Guidance):
             iterations = self.params.initial_iterations
         else:
             iterations = 1
+        previous = self.predicted_objective_m_s  # nan at the first cycle
         self._profile, self.predicted_objective_m_s = predictor.correct(
             planar, time_s, self._profile, self._goal, iterations, self._cycle)
-        if not math.isfinite(self.predicted_objective_m_s):
+        value = self.predicted_objective_m_s
+        if not math.isfinite(value) or value < previous - RESTART_DROP_M_S:
             # the profile and its neighbours all fail to exit (the cliff beside the optimum
-            # moved under them): start again from the coarse grid over the phases ahead
-            self._profile = self._start(planar, time_s, self._goal, self._profile)
-            self._profile, self.predicted_objective_m_s = predictor.correct(
-                planar, time_s, self._profile, self._goal, self.params.initial_iterations,
-                self._cycle)
+            # moved under them), or the predicted J fell by more than the corrector's steps
+            # climb back in a few cycles (the density estimate moved the optimum): start again
+            # from the coarse grid over the phases ahead, kept unless it predicts worse
+            restarted, restarted_value = predictor.correct(
+                planar, time_s, self._start(planar, time_s, self._goal, self._profile),
+                self._goal, self.params.initial_iterations, self._cycle)
+            if not restarted_value < value:
+                self._profile, self.predicted_objective_m_s = restarted, restarted_value
         self._cycle += iterations
         self.profile = tuple(float(v) for v in self._profile)
         lam, heating = predictor.command(planar, time_s, self._profile)
