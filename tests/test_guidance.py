@@ -319,10 +319,10 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
 
     def fixed_profile(t, x, sensed):
         planar = np.array([x[0], x[1], x[3], x[4]])
-        lam, heating = predictor.command(planar, t, profile)
-        if profile[4] > 0 and predictor.dive_over(planar, profile, heating):
+        lam, heating, heating_rate = predictor.command(planar, t, profile)
+        if profile[4] > 0 and predictor.dive_over(planar, profile, heating, heating_rate):
             profile[4] = 0.0
-            lam, _ = predictor.command(planar, t, profile)
+            lam = predictor.command(planar, t, profile)[0]
         return max(-1.0, min(1.0, lam * setup.cl_star_of_altitude(x[0] - RADIUS))), 0.0
 
     flown = fly(entry, fixed_profile, planet=PLANET, vehicle=vehicle, atmosphere=ATMOSPHERE,

@@ -299,10 +299,11 @@ class PredictorCorrectorGuidance(Guidance):
                 self._profile, self.predicted_objective_m_s = restarted, restarted_value
         self._cycle += iterations
         self.profile = tuple(float(v) for v in self._profile)
-        lam, heating = predictor.command(planar, time_s, self._profile)
-        if self._profile[4] > 0 and predictor.dive_over(planar, self._profile, heating):
+        lam, heating, heating_rate = predictor.command(planar, time_s, self._profile)
+        if self._profile[4] > 0 and predictor.dive_over(planar, self._profile, heating,
+                                                        heating_rate):
             self._profile[4] = 0.0  # the dive is over (as the prediction ends it)
-            lam, _ = predictor.command(planar, time_s, self._profile)
+            lam = predictor.command(planar, time_s, self._profile)[0]
         cl_star = float(setup.cl_star_of_altitude(altitude))
         cl = max(-setup.cl_max, min(setup.cl_max, lam * cl_star))
         self._last_lambda = cl / cl_star

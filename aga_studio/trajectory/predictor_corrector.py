@@ -88,8 +88,9 @@ DIVE_RAMP_S = 60.0
 #: over 24, 36, 50, 77 km and none gave 3.4, 1.2, 1.2, 4.0 and 13 m/s less
 EXIT_FADE_M = 40e3
 #: the dive ends where the heating reaches this fraction of the limit (or the hold altitude, or
-#: the bottom of the plunge)
+#: the bottom of the plunge, or the heating's peak above DIVE_PEAK_HEATING: _dive_over)
 DIVE_END_HEATING = 0.98
+DIVE_PEAK_HEATING = 0.95
 #: the hold blends into the exit as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S, so that
 #: the command (and so J) is continuous in V_2: a switch at V_2 tested once per prediction step
 #: made J a staircase in V_2 (measured: J constant over the ~8 m/s lost in one step, and the
@@ -207,16 +208,29 @@ def _law(x, t, params, c, log_rho, cl_star, drag, log_q, out):
     out[2] = per_mass * _cell2_compiled(drag, 0.0, c[_DRAG_DLAM], c[_H0], c[_DRAG_DH],
                                         abs(lam), h)[0]
     out[3] = lift_scale * lam
+    # d ln q/dt under this command: the density's rate along the descent, the speed's loss to
+    # the drag and gravity
+    out[4] = (dq_drho * dln_rho_dh * speed * math.sin(gamma)
+              + dq_dv * (-out[2] - g * math.sin(gamma)))
 
 
 _law_compiled = numba.njit(_law)
 
 
-def _dive_over(x, params, heating, c):
+def _dive_over(x, params, heating, heating_rate, c):
     """Whether the dive of params ends at x = (R, lon, V, gamma) with the heating at this
-    fraction of its limit: near the limit, at h_hold, or at the bottom of the plunge (gamma >= 0:
-    a dive too shallow to reach either would otherwise fly on into a skip-out, a cliff in J)."""
-    return heating >= DIVE_END_HEATING or x[0] - c[_RADIUS] <= params[0] or x[3] >= 0.0
+    fraction of its limit and rising at heating_rate (d ln q/dt, 1/s): near the limit, at
+    h_hold, at the bottom of the plunge (gamma >= 0: a dive too shallow to reach either would
+    otherwise fly on into a skip-out, a cliff in J), or at the heating's peak if that is above
+    DIVE_PEAK_HEATING. The last makes J continuous where the optimal dives end: a plunge whose
+    heating peaks just under DIVE_END_HEATING ends at its peak, as one peaking just over it ends
+    at the crossing, at nearly the same time (with gamma >= 0 alone it flew on several seconds
+    to the bottom of the plunge: soln1 lost 9.9 and 10.7 m/s at two entries 2e-4 and 3e-4 deg
+    off the nominal, its heating peaking at 0.977 of the limit). Not at any peak: a plunge whose
+    heating stalls at 0.93 (soln3 0.03 deg steeper) then ended far above the limit, 84 m/s
+    lost; the stall test's own edge, DIVE_PEAK_HEATING, lies away from the optimal dives."""
+    return (heating >= DIVE_END_HEATING or x[0] - c[_RADIUS] <= params[0]
+            or (heating_rate <= 0.0 and heating >= DIVE_PEAK_HEATING) or x[3] >= 0.0)
 
 
 _dive_over_compiled = numba.njit(_dive_over)
@@ -251,7 +265,7 @@ def _predict(state, time_s, params, c, log_rho, cl_star, drag, log_q, results):
     y = np.empty(4)
     x = np.empty(4)
     new = np.empty(4)
-    law = np.empty(4)
+    law = np.empty(5)
     p = np.empty(5)
     h = c[_STEP]
     for row in range(params.shape[0]):
@@ -264,7 +278,7 @@ def _predict(state, time_s, params, c, log_rho, cl_star, drag, log_q, results):
         status = _NOT_EXITED
         while t < c[_TIME_LIMIT]:
             _law_compiled(x, t, p, c, log_rho, cl_star, drag, log_q, law)
-            if p[4] > 0.0 and _dive_over_compiled(x, p, law[1], c):
+            if p[4] > 0.0 and _dive_over_compiled(x, p, law[1], law[4], c):
                 p[4] = 0.0  # the dive is over: this step already flies the next phase
                 _law_compiled(x, t, p, c, log_rho, cl_star, drag, log_q, law)
             peak = max(peak, law[1])
@@ -428,20 +442,22 @@ class PassPredictor:
         return results
 
     def command(self, state: np.ndarray, time_s: float,
-                params: np.ndarray) -> tuple[float, float]:
-        """(lambda, predicted heating over its limit) of the profile at the planar state (R,
-        lon, V, gamma) under params (h_hold, V_2, lambda_3, lambda_1, diving)."""
-        out = np.empty(4)
+                params: np.ndarray) -> tuple[float, float, float]:
+        """(lambda, predicted heating over its limit, its rate d ln q/dt 1/s) of the profile
+        at the planar state (R, lon, V, gamma) under params (h_hold, V_2, lambda_3, lambda_1,
+        diving)."""
+        out = np.empty(5)
         _command_compiled(np.ascontiguousarray(state, dtype=float), float(time_s),
                           np.ascontiguousarray(params, dtype=float), self.constants,
                           self.log_rho, self.cl_star, self.drag, self.log_q, out)
-        return float(out[0]), float(out[1])
+        return float(out[0]), float(out[1]), float(out[4])
 
-    def dive_over(self, state: np.ndarray, params: np.ndarray, heating: float) -> bool:
+    def dive_over(self, state: np.ndarray, params: np.ndarray, heating: float,
+                  heating_rate: float) -> bool:
         """Whether the dive of params (h_hold, V_2, lambda_3, lambda_1, diving) ends at the
-        planar state (R, lon, V, gamma) with the heating at this fraction of the limit (as the
-        prediction ends it)."""
-        return bool(_dive_over(state, params, heating, self.constants))
+        planar state (R, lon, V, gamma) with the heating at this fraction of the limit, rising
+        at heating_rate (d ln q/dt 1/s; as the prediction ends it)."""
+        return bool(_dive_over(state, params, heating, heating_rate, self.constants))
 
     def correct(self, state: np.ndarray, time_s: float, params: np.ndarray, goal: PassGoal,
                 iterations: int = 1, first: int = 0) -> tuple[np.ndarray, float]:
@@ -459,7 +475,24 @@ class PassPredictor:
             trial[2, i] += deltas[i]
             j = goal.objective(self.predict(state, time_s, trial))
             value = float(j[0])
-            p[i] += deltas[i] * parabola_step(j[1], j[0], j[2], self.settings.max_step)
+            step = parabola_step(j[1], j[0], j[2], self.settings.max_step)
+            if step == 0.0:
+                continue
+            # a trust region's acceptance test: the step's own prediction (one more per cycle),
+            # kept only if it is no worse than the best of the three points it came from, else
+            # that best point. A parabola through three samples of a J with kinks (the peak
+            # heating's penalty switches between prediction steps) can step to worse; taken
+            # unchecked, such steps made V_s+ wander by several m/s with the entry (measured,
+            # soln3 over 18 entries up to 3e-2 deg off: -2.3 to -5.5 m/s under the refined
+            # before this test and the dive's peak test, -1.7 to -4.1 with both)
+            moved = p.copy()
+            moved[i] += deltas[i] * step
+            j_moved = float(goal.objective(self.predict(state, time_s, moved[None, :]))[0])
+            best = int(np.argmax(j))
+            if j_moved >= j[best]:
+                p, value = moved, j_moved
+            elif best > 0:
+                p, value = trial[best].copy(), float(j[best])
         return p, value
 
 
