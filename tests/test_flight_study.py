@@ -166,9 +166,9 @@ def test_predictor_corrector_exits_every_perturbed_case_near_the_perfect_knowled
     # is the nominal one, its density estimate from the measured drag); the bound is the same
     # perfect-knowledge optimum as tracking's (solved once, in perturbed_tracking). Issue 23's
     # targets: exit, V_s+ within 1 % of the bound, peak heating <= 1.05 x the limit (measured,
-    # docs/studies/flight.md: soln3 from 0.47 % under the bound, at x0.8, to 0.03 % over it,
-    # heating at most 1.033 x in the bump; the other vehicles at worst 0.22 % under, soln2 at
-    # x0.8).
+    # docs/studies/flight.md: soln3 from 0.12 % under the bound, at x0.8, to 0.02 % over it,
+    # heating at most 1.034 x in the bump; over all three vehicles at worst 0.24 % under, soln2
+    # at x0.8).
     for name, overrides in PERTURBED:
         bound = perturbed_tracking[name]["v_s_plus_perfect_knowledge_m_s"]
         flown, _ = fly(work, refined, f"predictor_corrector_{name}",
@@ -216,37 +216,31 @@ def test_a_guidance_that_misbehaves_is_an_outcome_row(work, refined, tmp_path_fa
         assert reason in summary["reason"]
 
 
-#: predictor_corrector's bound on V_s+ under the refined (m/s): issue 23's 5 m/s for soln1 and
-#: soln2; 6 for soln3, which misses 5 at one of eighteen entries measured (below)
-PREDICTOR_CORRECTOR_TOLERANCE_M_S = {"soln3": 6.0, "soln1": 5.0, "soln2": 5.0}
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(("vehicle", "entry_offset_deg"), [
     ("soln3", 0.0), ("soln1", 0.0), ("soln2", 0.0),
-    # the offsets of the largest losses before the hold blended into the exit (below)
-    ("soln3", -3e-3), ("soln1", 3e-3), ("soln2", 3e-3)])
+    # where the corrector lost 9.5 and 10.8 m/s before the changes below, and 10.7 with the
+    # exit's blend alone
+    ("soln3", -3e-3), ("soln1", 3e-3), ("soln1", 2e-4)])
 def test_predictor_corrector_flies_the_table2_vehicles(work, vehicle, entry_offset_deg):
     # Nominal atmosphere, no plan (the refinement gives only the vehicle and its limit), from
-    # the nominal entry and from an entry 3e-3 deg off it (nothing physical changes: the optimum
+    # the nominal entry and from entries a little off it (nothing physical changes: the optimum
     # moves by ~0.03 m/s, but the corrector's path does), against the refined optimum (the
-    # refinement's own, computed in this session on the quick 30-node grid); the peak heating
-    # within 1 % of the limit (issue 23). Measured on this project's Zen 4 (docs/studies/
-    # flight.md) over the nominal entry and eight offsets (+-1e-4, +-3e-4, +-1e-3, +-3e-3 deg):
-    # soln3 -2.3 to -4.5 m/s, soln1 -1.8 to -2.0, soln2 -2.0 to -3.2, the heating at most
-    # 1.0030 x the limit. soln3 over nine more offsets (+-2e-4, +-5e-4, +2e-3, +-1e-2, +-3e-2
-    # deg): -1.6 to -5.5 (+2e-3 deg): its bound is 6 m/s, not 5 (another CPU's rounding is such
-    # a perturbation). Before the hold blended into the exit (a switch at V_2 made J a
-    # staircase in it) the same eight offsets lost up to 9.5 (soln3 at -3e-3 deg) and 10.8 m/s
-    # (soln1 at +3e-3 deg; soln2 at most 2.8).
+    # refinement's own, computed in this session on the quick 30-node grid); V_s+ within 5 m/s
+    # and the peak heating within 1 % of the limit (issue 23). Measured on this project's Zen 4
+    # (docs/studies/flight.md) over the nominal entry and 17 offsets from 1e-4 to 3e-2 deg
+    # (+-1e-4, +-2e-4, +-3e-4, +-5e-4, +-1e-3, +-3e-3, +-1e-2, +-3e-2, +2e-3): soln3 -1.7 to
+    # -4.1 m/s, soln1 -2.0 to -3.9, soln2 -2.0 to -4.0, the heating at most 1.0029 x the
+    # limit. Before the hold blended into the exit, the dive ended at the heating's peak and the
+    # corrector tested its steps (aga_studio/trajectory/predictor_corrector.py), eight of these
+    # offsets lost up to 9.5 (soln3) and 10.8 m/s (soln1), and the test bounded 12 m/s.
     run = refine(work, vehicle, f"refined_{vehicle}")  # a finished run directory is not redone
     summary, _ = fly(work, run, f"{vehicle}_predictor_corrector_{entry_offset_deg:+g}",
                      "guidance=predictor_corrector",
                      f"study.entry_gamma_offset_deg={entry_offset_deg}")
     assert summary["outcome"] == "exited"
     assert summary["peak_q_over_limit"] == pytest.approx(1.0, abs=0.01)
-    assert (abs(summary["v_s_plus_m_s"] - summary["v_s_plus_refined_m_s"])
-            < PREDICTOR_CORRECTOR_TOLERANCE_M_S[vehicle])
+    assert abs(summary["v_s_plus_m_s"] - summary["v_s_plus_refined_m_s"]) < 5.0
 
 
 @pytest.mark.slow  # >= 3 s measured (a CLI start)

@@ -306,7 +306,7 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
     # by the guidance's RK4 at 1 s with the command held over each step, and flown by the
     # propagator (RK4 at 0.1 s, the command held over 1 s cycles) through the same model: the
     # inverted pass amplifies the differences of the two integrations over ~560 s, and still
-    # the exits agree to 2 m/s in V_inf+ (measured 0.10), 0.5 s in time (0.047) and 0.1 % in
+    # the exits agree to 2 m/s in V_inf+ (measured 0.08), 0.5 s in time (0.050) and 0.1 % in
     # peak heating (5e-4 %).
     entry, setup, vehicle, _, _ = predictor_case
     guidance = predictor_corrector(setup)
@@ -338,7 +338,7 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
 def test_predictor_corrector_rides_the_heating_limit_and_exits_as_predicted(predictor_case):
     # Closed loop in the model's own atmosphere: the pass exits with the peak heating within 1 %
     # of the limit (measured 1.0022; issue 23's nominal target), and its V_s+ is what the last
-    # cycle predicted (to 1 m/s, measured 3e-5: the predictor is the model's own) and more than
+    # cycle predicted (to 1 m/s, measured 7e-5: the predictor is the model's own) and more than
     # the best profile of the corrector's start grid gives (the corrector gains).
     from aga_studio.physics.flyby import heliocentric_speed_after_m_s
 
@@ -365,7 +365,7 @@ def test_predictor_corrector_rides_the_heating_limit_and_exits_as_predicted(pred
 def test_predictor_corrector_hits_a_target_bending(predictor_case):
     # target_bending_deg: the corrector aims the pass at a bending instead of the best V_s+;
     # 5 and 10 deg less than the V_s+-optimal pass bends, reached within 0.01 deg (measured
-    # 5e-6 and 6e-8 deg), the heating never above 1.01 x the limit.
+    # 6e-6 and 5e-6 deg), the heating never above 1.01 x the limit.
     entry, setup, vehicle, best, _ = predictor_case
     for less in (5.0, 10.0):
         target = bending_deg(entry, best) - less
