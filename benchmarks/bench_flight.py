@@ -19,8 +19,9 @@ its LQR gains); the altitude-hold pass above (as many cycles, a few flops of gui
 baseline; the open-loop replay of the same plan from the same entry shows what the feedback buys.
 
 Then the same pass flown by `predictor_corrector` (issue 23 item 2; target <= 1 s at 1 Hz on
-one core), which needs no plan and predicts the rest of the pass three times per cycle, and one
-of its predictions compiled against the same loop interpreted.
+one core), which needs no plan and predicts the rest of the pass three or four times per cycle
+(three for its step, one more to test a step it takes), and one of its predictions compiled
+against the same loop interpreted.
 
     python benchmarks/bench_flight.py [--strict] [--repeats N]
 
@@ -310,7 +311,7 @@ def predictor_corrector_benchmark(repeats: int, profile) -> bool:
     peak = float(np.max(heat_rate_w_m2(result.density_kg_m3, result.state[:, 3])))
     print(f"predictor_corrector pass (0.05 deg steeper than the altitude hold's entry): "
           f"{result.outcome} after {result.time_s[-1]:.1f} s ({result.time_s.size - 1} cycles, "
-          f"3 predictions each), V_inf+ {result.v_inf_plus_m_s:.1f} m/s, peak heating "
+          f"3-4 predictions each), V_inf+ {result.v_inf_plus_m_s:.1f} m/s, peak heating "
           f"{peak / setup.heat_rate_limit_w_m2:.3f} x the limit; median CPU time "
           f"{cpu_median * 1e3:.0f} ms (wall {median * 1e3:.0f} ms) over {repeats}  target <= "
           f"{PREDICTOR_TARGET_S * 1e3:g} ms CPU  "

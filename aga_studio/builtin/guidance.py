@@ -17,7 +17,8 @@ predictor_corrector needs no plan: each cycle it predicts the rest of the pass w
 model under a feedback profile of four parameters (a dive with lambda ramping to lambda_1, an
 altitude hold at h_hold down to the speed V_2, an exit at lambda_3 fading as it climbs, a heating
 guard throughout) and corrects one of them per cycle toward the largest predicted V_s+ (or a
-target bending) within the heating limit, with
+target bending) within the heating limit, searching its coarse grid again where the predicted
+V_s+ collapses, with
 the onboard density estimate scaling the model's density (the module
 aga_studio.trajectory.predictor_corrector explains the profile, the corrector and whom it
 follows). Its commands: lambda within the refinement's bounds, then |C_L| <= the vehicle's

@@ -21,8 +21,9 @@ the lambda where the pass no longer exits (measured: with a constant lambda afte
 the best pass sat on that edge, 370 m/s below the refined optimum). So the profile here is a
 feedback law of a few parameters and the prediction integrates the model under that law:
 
-  dive (until the heating reaches DIVE_END_HEATING of the limit, the altitude h_hold, or the
-      bottom of the plunge, gamma >= 0): lambda ramping linearly from 0 at the entry, lambda_1
+  dive (until the heating reaches DIVE_END_HEATING of the limit, the altitude h_hold, the
+      bottom of the plunge, gamma >= 0, or the heating's peak above DIVE_PEAK_HEATING of the
+      limit): lambda ramping linearly from 0 at the entry, lambda_1
       at DIVE_RAMP_S after it (the refined plans pull down ever harder as the air thickens),
       zero lift where the air is too thin to steer;
   hold (V > V_2): descend to the altitude h_hold and hold it (a flight-path angle commanded in
@@ -30,7 +31,12 @@ feedback law of a few parameters and the prediction integrates the model under t
       k_gamma, which gives the lift: L = V gamma_dot + g cos gamma - V^2 cos gamma / R);
   exit (V <= V_2): lambda_3 fading linearly to zero EXIT_FADE_M above h_hold (the plans of
       mars_refinement hold an inverted lambda near -0.7 as they start to climb and let it fade
-      on the way out).
+      on the way out), blended in from the hold's command over EXIT_BLEND_M_S below V_2.
+Where a phase ends is tested once per prediction step (and once per guidance cycle in flight),
+so an abrupt switch makes J a staircase in the parameter that times it, and a switch between
+two ending tests with different timing makes it jump: the blend below V_2 and the dive's end at
+the heating's peak keep J continuous where the corrector works (measured causes and effects at
+EXIT_BLEND_M_S and _dive_over).
 In every phase a heating guard overrides the command where it would fly deeper: the lambda that
 drives ln q toward the limit's at the rate k_path (d ln q/dt from the slopes of the onboard
 heating in ln rho and V, of ln rho in h, and the speed rate with the drag at the lambda that
@@ -43,14 +49,17 @@ target bending), minus HEATING_PENALTY_M_S per unit of predicted peak heating ov
 prediction that does not exit (impact, capture, the time limit) has J = -inf. Each cycle one
 parameter, in turn among those of the phases still ahead: J at p and p +- delta (one batch of
 three predictions), the vertex of the parabola through them as the step, within a trust region;
-beside a side that does not exit the step only moves away from it. At the first cycle, the best
-point of a coarse grid, then initial_iterations such steps; the same again, over the phases
-still ahead, in a cycle where the profile and both neighbours stop exiting.
+beside a side that does not exit the step only moves away from it; the step is taken only if
+its own prediction (a fourth) is no worse than the best of the three, else that best point (a
+trust region's acceptance test). At the first cycle, the best point of a coarse grid, then
+initial_iterations such steps; the same again, over the phases still ahead, in a cycle where
+the profile and both neighbours stop exiting or the predicted J falls by more than the
+guidance's RESTART_DROP_M_S (aga_studio.builtin.guidance) below the last cycle's.
 
 Prediction: classical RK4 of the planar point-mass equations (aga_studio.physics.point_mass, the
 one definition, compiled by numba) at a step of whole guidance periods (PREDICTION_STEP_S at 1
 Hz), the law evaluated once per step and its C_L held over it as the flight holds it between
-cycles (so that the prediction is the flight's own, to ~0.4 m/s in V_inf+ over a whole pass,
+cycles (so that the prediction is the flight's own, to ~0.1 m/s in V_inf+ over a whole pass,
 tests/test_guidance.py); the exit located by linear interpolation across the interface. The
 onboard tables are the guidance's model (aga_studio.trajectory.tracking.PassModel) resampled
 (density and C_L* on its own altitude nodes, C_D over (|lambda|, altitude) more coarsely) and
