@@ -35,8 +35,8 @@ feedback law of a few parameters and the prediction integrates the model under t
 Where a phase ends is tested once per prediction step (and once per guidance cycle in flight),
 so an abrupt switch makes J a staircase in the parameter that times it, and a switch between
 two ending tests with different timing makes it jump: the blend below V_2 and the dive's end at
-the heating's peak keep J continuous where the corrector works (measured causes and effects at
-EXIT_BLEND_M_S and _dive_over).
+the heating's peak keep J continuous where the corrector works (what was measured before and
+after: EXIT_BLEND_M_S, _dive_over, docs/studies/flight.md).
 In every phase a heating guard overrides the command where it would fly deeper: the lambda that
 drives ln q toward the limit's at the rate k_path (d ln q/dt from the slopes of the onboard
 heating in ln rho and V, of ln rho in h, and the speed rate with the drag at the lambda that
