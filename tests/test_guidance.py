@@ -335,6 +335,27 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
     assert predicted[5] == pytest.approx(peak / setup.heat_rate_limit_w_m2, rel=0.001)
 
 
+def test_predicted_objective_is_continuous_in_the_hold_end_speed(predictor_case):
+    # The hold ends at the speed V_2, which the prediction tests once per 1 s step: switched
+    # there, J was a staircase in V_2 (constant over the speed lost in a step, then a jump), and
+    # the corrector's parabola through three samples of it stepped at random. Blended into the
+    # exit over the 50 m/s below V_2, J changes at every 1 m/s of V_2 over +-20 m/s about the
+    # corrected start, and smoothly: its largest change between samples at most 3 x the mean
+    # (measured 2.1; with the switch at V_2, 9.9, and most samples unchanged).
+    entry, setup, vehicle, _, _ = predictor_case
+    guidance = predictor_corrector(setup)
+    fly(entry, guidance.command, planet=PLANET, vehicle=vehicle, atmosphere=ATMOSPHERE,
+        interface_altitude_m=125e3, time_limit_s=1.0)  # one cycle: the corrected start profile
+    predictor, goal = guidance._predictor, guidance._goal
+    assert predictor is not None and goal is not None
+    trial = np.repeat(np.array(guidance.profile)[None, :], 41, axis=0)
+    trial[:, 1] += np.linspace(-20.0, 20.0, 41)
+    planar = np.array([entry[0], entry[1], entry[3], entry[4]])
+    change = np.abs(np.diff(goal.objective(predictor.predict(planar, 0.0, trial))))
+    assert np.all(change > 1e-9)
+    assert change.max() <= 3.0 * change.mean()
+
+
 def test_predictor_corrector_rides_the_heating_limit_and_exits_as_predicted(predictor_case):
     # Closed loop in the model's own atmosphere: the pass exits with the peak heating within 1 %
     # of the limit (measured 1.0022; issue 23's nominal target), and its V_s+ is what the last
