@@ -306,7 +306,7 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
     # by the guidance's RK4 at 1 s with the command held over each step, and flown by the
     # propagator (RK4 at 0.1 s, the command held over 1 s cycles) through the same model: the
     # inverted pass amplifies the differences of the two integrations over ~560 s, and still
-    # the exits agree to 2 m/s in V_inf+ (measured 0.41), 0.5 s in time (0.015) and 0.1 % in
+    # the exits agree to 2 m/s in V_inf+ (measured 0.08), 0.5 s in time (0.050) and 0.1 % in
     # peak heating (5e-4 %).
     entry, setup, vehicle, _, _ = predictor_case
     guidance = predictor_corrector(setup)
@@ -319,10 +319,10 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
 
     def fixed_profile(t, x, sensed):
         planar = np.array([x[0], x[1], x[3], x[4]])
-        lam, heating = predictor.command(planar, t, profile)
-        if profile[4] > 0 and predictor.dive_over(planar, profile, heating):
+        lam, heating, heating_rate = predictor.command(planar, t, profile)
+        if profile[4] > 0 and predictor.dive_over(planar, profile, heating, heating_rate):
             profile[4] = 0.0
-            lam, _ = predictor.command(planar, t, profile)
+            lam = predictor.command(planar, t, profile)[0]
         return max(-1.0, min(1.0, lam * setup.cl_star_of_altitude(x[0] - RADIUS))), 0.0
 
     flown = fly(entry, fixed_profile, planet=PLANET, vehicle=vehicle, atmosphere=ATMOSPHERE,
@@ -335,10 +335,31 @@ def test_predictor_matches_the_flight_propagator(predictor_case):
     assert predicted[5] == pytest.approx(peak / setup.heat_rate_limit_w_m2, rel=0.001)
 
 
+def test_predicted_objective_is_continuous_in_the_hold_end_speed(predictor_case):
+    # The hold ends at the speed V_2, which the prediction tests once per 1 s step: switched
+    # there, J was a staircase in V_2 (constant over the speed lost in a step, then a jump), and
+    # the corrector's parabola through three samples of it stepped at random. Blended into the
+    # exit over the 50 m/s below V_2, J changes at every 1 m/s of V_2 over +-20 m/s about the
+    # corrected start, and smoothly: its largest change between samples at most 3 x the mean
+    # (measured 2.1; with the switch at V_2, 9.9, and most samples unchanged).
+    entry, setup, vehicle, _, _ = predictor_case
+    guidance = predictor_corrector(setup)
+    fly(entry, guidance.command, planet=PLANET, vehicle=vehicle, atmosphere=ATMOSPHERE,
+        interface_altitude_m=125e3, time_limit_s=1.0)  # one cycle: the corrected start profile
+    predictor, goal = guidance._predictor, guidance._goal
+    assert predictor is not None and goal is not None
+    trial = np.repeat(np.array(guidance.profile)[None, :], 41, axis=0)
+    trial[:, 1] += np.linspace(-20.0, 20.0, 41)
+    planar = np.array([entry[0], entry[1], entry[3], entry[4]])
+    change = np.abs(np.diff(goal.objective(predictor.predict(planar, 0.0, trial))))
+    assert np.all(change > 1e-9)
+    assert change.max() <= 3.0 * change.mean()
+
+
 def test_predictor_corrector_rides_the_heating_limit_and_exits_as_predicted(predictor_case):
     # Closed loop in the model's own atmosphere: the pass exits with the peak heating within 1 %
-    # of the limit (measured 0.998; issue 23's nominal target), and its V_s+ is what the last
-    # cycle predicted (to 1 m/s, measured 4e-4: the predictor is the model's own) and more than
+    # of the limit (measured 1.0022; issue 23's nominal target), and its V_s+ is what the last
+    # cycle predicted (to 1 m/s, measured 7e-5: the predictor is the model's own) and more than
     # the best profile of the corrector's start grid gives (the corrector gains).
     from aga_studio.physics.flyby import heliocentric_speed_after_m_s
 
@@ -365,7 +386,7 @@ def test_predictor_corrector_rides_the_heating_limit_and_exits_as_predicted(pred
 def test_predictor_corrector_hits_a_target_bending(predictor_case):
     # target_bending_deg: the corrector aims the pass at a bending instead of the best V_s+;
     # 5 and 10 deg less than the V_s+-optimal pass bends, reached within 0.01 deg (measured
-    # 1e-4 and 5e-4 deg), the heating never above 1.01 x the limit.
+    # 6e-6 and 5e-6 deg), the heating never above 1.01 x the limit.
     entry, setup, vehicle, best, _ = predictor_case
     for less in (5.0, 10.0):
         target = bending_deg(entry, best) - less

@@ -21,8 +21,9 @@ the lambda where the pass no longer exits (measured: with a constant lambda afte
 the best pass sat on that edge, 370 m/s below the refined optimum). So the profile here is a
 feedback law of a few parameters and the prediction integrates the model under that law:
 
-  dive (until the heating reaches DIVE_END_HEATING of the limit, the altitude h_hold, or the
-      bottom of the plunge, gamma >= 0): lambda ramping linearly from 0 at the entry, lambda_1
+  dive (until the heating reaches DIVE_END_HEATING of the limit, the altitude h_hold, the
+      bottom of the plunge, gamma >= 0, or the heating's peak above DIVE_PEAK_HEATING of the
+      limit): lambda ramping linearly from 0 at the entry, lambda_1
       at DIVE_RAMP_S after it (the refined plans pull down ever harder as the air thickens),
       zero lift where the air is too thin to steer;
   hold (V > V_2): descend to the altitude h_hold and hold it (a flight-path angle commanded in
@@ -30,7 +31,12 @@ feedback law of a few parameters and the prediction integrates the model under t
       k_gamma, which gives the lift: L = V gamma_dot + g cos gamma - V^2 cos gamma / R);
   exit (V <= V_2): lambda_3 fading linearly to zero EXIT_FADE_M above h_hold (the plans of
       mars_refinement hold an inverted lambda near -0.7 as they start to climb and let it fade
-      on the way out).
+      on the way out), blended in from the hold's command over EXIT_BLEND_M_S below V_2.
+Where a phase ends is tested once per prediction step (and once per guidance cycle in flight),
+so an abrupt switch makes J a staircase in the parameter that times it, and a switch between
+two ending tests with different timing makes it jump: the blend below V_2 and the dive's end at
+the heating's peak keep J continuous where the corrector works (what was measured before and
+after: EXIT_BLEND_M_S, _dive_over, docs/studies/flight.md).
 In every phase a heating guard overrides the command where it would fly deeper: the lambda that
 drives ln q toward the limit's at the rate k_path (d ln q/dt from the slopes of the onboard
 heating in ln rho and V, of ln rho in h, and the speed rate with the drag at the lambda that
@@ -43,14 +49,17 @@ target bending), minus HEATING_PENALTY_M_S per unit of predicted peak heating ov
 prediction that does not exit (impact, capture, the time limit) has J = -inf. Each cycle one
 parameter, in turn among those of the phases still ahead: J at p and p +- delta (one batch of
 three predictions), the vertex of the parabola through them as the step, within a trust region;
-beside a side that does not exit the step only moves away from it. At the first cycle, the best
-point of a coarse grid, then initial_iterations such steps; the same again, over the phases
-still ahead, in a cycle where the profile and both neighbours stop exiting.
+beside a side that does not exit the step only moves away from it; the step is taken only if
+its own prediction (a fourth) is no worse than the best of the three, else that best point (a
+trust region's acceptance test). At the first cycle, the best point of a coarse grid, then
+initial_iterations such steps; the same again, over the phases still ahead, in a cycle where
+the profile and both neighbours stop exiting or the predicted J falls by more than the
+guidance's RESTART_DROP_M_S (aga_studio.builtin.guidance) below the last cycle's.
 
 Prediction: classical RK4 of the planar point-mass equations (aga_studio.physics.point_mass, the
 one definition, compiled by numba) at a step of whole guidance periods (PREDICTION_STEP_S at 1
 Hz), the law evaluated once per step and its C_L held over it as the flight holds it between
-cycles (so that the prediction is the flight's own, to ~0.4 m/s in V_inf+ over a whole pass,
+cycles (so that the prediction is the flight's own, to ~0.1 m/s in V_inf+ over a whole pass,
 tests/test_guidance.py); the exit located by linear interpolation across the interface. The
 onboard tables are the guidance's model (aga_studio.trajectory.tracking.PassModel) resampled
 (density and C_L* on its own altitude nodes, C_D over (|lambda|, altitude) more coarsely) and
@@ -88,8 +97,14 @@ DIVE_RAMP_S = 60.0
 #: over 24, 36, 50, 77 km and none gave 3.4, 1.2, 1.2, 4.0 and 13 m/s less
 EXIT_FADE_M = 40e3
 #: the dive ends where the heating reaches this fraction of the limit (or the hold altitude, or
-#: the bottom of the plunge)
+#: the bottom of the plunge, or the heating's peak above DIVE_PEAK_HEATING: _dive_over)
 DIVE_END_HEATING = 0.98
+DIVE_PEAK_HEATING = 0.95
+#: the hold blends into the exit as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S, so that
+#: the command (and so J) is continuous in V_2: a switch at V_2 tested once per prediction step
+#: made J a staircase in V_2 (measured: J constant over the ~8 m/s lost in one step, and the
+#: corrector's parabola through three steps of it ran V_2 up and down by tens of m/s)
+EXIT_BLEND_M_S = 50.0
 #: the onboard C_D table, resampled from the model's (a finer one costs seconds of reset in
 #: Python calls; C_D is smooth in both, the linear interpolation's error below 1e-3 relative)
 DRAG_LAMBDA_STEP = 0.05
@@ -167,17 +182,17 @@ def _law(x, t, params, c, log_rho, cl_star, drag, log_q, out):
     balance = g * math.cos(gamma) - speed * speed * math.cos(gamma) / radius
     lam = c[_LAM_LOW]
     if lift_scale > 0.0:
+        # descend to h_hold and hold it: a flight-path angle toward the altitude, reached by
+        # the inner loop
+        gamma_hold = math.asin(max(-0.5, min(0.5, -c[_K_HOLD] * (h - params[0]) / speed)))
+        lam_hold = (speed * c[_K_GAMMA] * (gamma_hold - gamma) + balance) / lift_scale
+        # the exit at lambda_3, fading linearly with the climb above h_hold; blended in from
+        # the hold's as the speed falls from V_2 to V_2 - EXIT_BLEND_M_S
+        lam_exit = params[2] * min(max(1.0 - (h - params[0]) / EXIT_FADE_M, 0.0), 1.0)
+        to_exit = min(max((params[1] - speed) / EXIT_BLEND_M_S, 0.0), 1.0)
+        lam = lam_hold + to_exit * (lam_exit - lam_hold)
         if params[4] > 0.0:  # the dive at lambda_1
-            gamma_target = math.nan
             lam = params[3] * t / DIVE_RAMP_S
-        elif speed > params[1]:  # descend to h_hold and hold it
-            gamma_target = math.asin(max(-0.5, min(0.5, -c[_K_HOLD] * (h - params[0])
-                                                   / speed)))
-        else:  # the exit at lambda_3, fading linearly with the climb above h_hold
-            gamma_target = math.nan
-            lam = params[2] * min(max(1.0 - (h - params[0]) / EXIT_FADE_M, 0.0), 1.0)
-        if not math.isnan(gamma_target):
-            lam = (speed * c[_K_GAMMA] * (gamma_target - gamma) + balance) / lift_scale
         if dq_drho > 0.0 and dln_rho_dh < 0.0:
             # the heating guard: d ln q/dt = dq_drho dln_rho_dh hdot + dq_dv Vdot
             # = -k_path (ln q - ln q_limit), never deeper than that; Vdot with the drag at the
@@ -202,16 +217,29 @@ def _law(x, t, params, c, log_rho, cl_star, drag, log_q, out):
     out[2] = per_mass * _cell2_compiled(drag, 0.0, c[_DRAG_DLAM], c[_H0], c[_DRAG_DH],
                                         abs(lam), h)[0]
     out[3] = lift_scale * lam
+    # d ln q/dt under this command: the density's rate along the descent, the speed's loss to
+    # the drag and gravity
+    out[4] = (dq_drho * dln_rho_dh * speed * math.sin(gamma)
+              + dq_dv * (-out[2] - g * math.sin(gamma)))
 
 
 _law_compiled = numba.njit(_law)
 
 
-def _dive_over(x, params, heating, c):
+def _dive_over(x, params, heating, heating_rate, c):
     """Whether the dive of params ends at x = (R, lon, V, gamma) with the heating at this
-    fraction of its limit: near the limit, at h_hold, or at the bottom of the plunge (gamma >= 0:
-    a dive too shallow to reach either would otherwise fly on into a skip-out, a cliff in J)."""
-    return heating >= DIVE_END_HEATING or x[0] - c[_RADIUS] <= params[0] or x[3] >= 0.0
+    fraction of its limit and rising at heating_rate (d ln q/dt, 1/s): near the limit, at
+    h_hold, at the bottom of the plunge (gamma >= 0: a dive too shallow to reach either would
+    otherwise fly on into a skip-out, a cliff in J), or at the heating's peak if that is above
+    DIVE_PEAK_HEATING. The last makes J continuous where the optimal dives end: a plunge whose
+    heating peaks just under DIVE_END_HEATING ends at its peak, as one peaking just over it ends
+    at the crossing, at nearly the same time (with gamma >= 0 alone it flew on several seconds
+    to the bottom of the plunge: soln1 lost 9.9 and 10.7 m/s at two entries 2e-4 and 3e-4 deg
+    off the nominal, its heating peaking at 0.977 of the limit). Not at any peak: a plunge whose
+    heating stalls at 0.93 (soln3 0.03 deg steeper) then ended far above the limit, 84 m/s
+    lost; the stall test's own edge, DIVE_PEAK_HEATING, lies away from the optimal dives."""
+    return (heating >= DIVE_END_HEATING or x[0] - c[_RADIUS] <= params[0]
+            or (heating_rate <= 0.0 and heating >= DIVE_PEAK_HEATING) or x[3] >= 0.0)
 
 
 _dive_over_compiled = numba.njit(_dive_over)
@@ -246,7 +274,7 @@ def _predict(state, time_s, params, c, log_rho, cl_star, drag, log_q, results):
     y = np.empty(4)
     x = np.empty(4)
     new = np.empty(4)
-    law = np.empty(4)
+    law = np.empty(5)
     p = np.empty(5)
     h = c[_STEP]
     for row in range(params.shape[0]):
@@ -259,7 +287,7 @@ def _predict(state, time_s, params, c, log_rho, cl_star, drag, log_q, results):
         status = _NOT_EXITED
         while t < c[_TIME_LIMIT]:
             _law_compiled(x, t, p, c, log_rho, cl_star, drag, log_q, law)
-            if p[4] > 0.0 and _dive_over_compiled(x, p, law[1], c):
+            if p[4] > 0.0 and _dive_over_compiled(x, p, law[1], law[4], c):
                 p[4] = 0.0  # the dive is over: this step already flies the next phase
                 _law_compiled(x, t, p, c, log_rho, cl_star, drag, log_q, law)
             peak = max(peak, law[1])
@@ -423,20 +451,22 @@ class PassPredictor:
         return results
 
     def command(self, state: np.ndarray, time_s: float,
-                params: np.ndarray) -> tuple[float, float]:
-        """(lambda, predicted heating over its limit) of the profile at the planar state (R,
-        lon, V, gamma) under params (h_hold, V_2, lambda_3, lambda_1, diving)."""
-        out = np.empty(4)
+                params: np.ndarray) -> tuple[float, float, float]:
+        """(lambda, predicted heating over its limit, its rate d ln q/dt 1/s) of the profile
+        at the planar state (R, lon, V, gamma) under params (h_hold, V_2, lambda_3, lambda_1,
+        diving)."""
+        out = np.empty(5)
         _command_compiled(np.ascontiguousarray(state, dtype=float), float(time_s),
                           np.ascontiguousarray(params, dtype=float), self.constants,
                           self.log_rho, self.cl_star, self.drag, self.log_q, out)
-        return float(out[0]), float(out[1])
+        return float(out[0]), float(out[1]), float(out[4])
 
-    def dive_over(self, state: np.ndarray, params: np.ndarray, heating: float) -> bool:
+    def dive_over(self, state: np.ndarray, params: np.ndarray, heating: float,
+                  heating_rate: float) -> bool:
         """Whether the dive of params (h_hold, V_2, lambda_3, lambda_1, diving) ends at the
-        planar state (R, lon, V, gamma) with the heating at this fraction of the limit (as the
-        prediction ends it)."""
-        return bool(_dive_over(state, params, heating, self.constants))
+        planar state (R, lon, V, gamma) with the heating at this fraction of the limit, rising
+        at heating_rate (d ln q/dt 1/s; as the prediction ends it)."""
+        return bool(_dive_over(state, params, heating, heating_rate, self.constants))
 
     def correct(self, state: np.ndarray, time_s: float, params: np.ndarray, goal: PassGoal,
                 iterations: int = 1, first: int = 0) -> tuple[np.ndarray, float]:
@@ -454,7 +484,24 @@ class PassPredictor:
             trial[2, i] += deltas[i]
             j = goal.objective(self.predict(state, time_s, trial))
             value = float(j[0])
-            p[i] += deltas[i] * parabola_step(j[1], j[0], j[2], self.settings.max_step)
+            step = parabola_step(j[1], j[0], j[2], self.settings.max_step)
+            if step == 0.0:
+                continue
+            # a trust region's acceptance test: the step's own prediction (one more per cycle),
+            # kept only if it is no worse than the best of the three points it came from, else
+            # that best point. A parabola through three samples of a J with kinks (the peak
+            # heating's penalty switches between prediction steps) can step to worse; taken
+            # unchecked, such steps made V_s+ wander by several m/s with the entry (measured,
+            # soln3 over 18 entries up to 3e-2 deg off: -2.3 to -5.5 m/s under the refined
+            # before this test and the dive's peak test, -1.7 to -4.1 with both)
+            moved = p.copy()
+            moved[i] += deltas[i] * step
+            j_moved = float(goal.objective(self.predict(state, time_s, moved[None, :]))[0])
+            best = int(np.argmax(j))
+            if j_moved >= j[best]:
+                p, value = moved, j_moved
+            elif best > 0:
+                p, value = trial[best].copy(), float(j[best])
         return p, value
 
 
