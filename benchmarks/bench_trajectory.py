@@ -15,9 +15,10 @@ Prints, on this machine, with one BLAS thread:
   constraints and start; issue 28 target <= 2x), solved alternately, with both optima;
 - warm starts (issue 28 target <= 1/3 of the iterations): Table 2 soln 1 from soln 2's
   solution, soln 1 with its width 1 % larger and with its heating limit 2 % and 5 % lower
-  from soln 1's, against their glide starts.
+  from soln 1's, against their glide starts, with the warm-start options before and now.
 
-    python benchmarks/bench_trajectory.py [--cache DIR] [--repeats 3] [--refinement-only]
+    python benchmarks/bench_trajectory.py [--cache DIR] [--repeats 3]
+        [--refinement-only | --warm-starts-only]
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from unittest import mock
 
 import handwritten_aga_ocp
 import numpy as np
@@ -39,6 +41,7 @@ from aga_studio.api import compose, design_evaluator
 from aga_studio.builtin.refinement import polar_altitudes, vehicle_models
 from aga_studio.builtin.studies.refinement import read_vehicles_csv
 from aga_studio.builtin.trajectory import MultipleShootingOptimizer, MultipleShootingParams
+from aga_studio.trajectory import multiple_shooting
 from aga_studio.trajectory.aga import AgaScenario, aga_problem, glide_guess
 from aga_studio.trajectory.multiple_shooting import MultipleShooting
 from aga_studio.trajectory.shuttle import shuttle_problem, straight_line_guess
@@ -145,7 +148,10 @@ def warm_starts(cache: str) -> None:
           "iterations): a neighbour's states and IPOPT multipliers (MultipleShooting.solve). "
           "Neighbours as a front, a sweep and a dispersed case give them (a design 1 % away, "
           "a heating limit 2 % and 5 % lower), and soln 2 for soln 1, which are not "
-          "neighbours (limits 1309 and 1987 W/cm^2, a third of the front apart)")
+          "neighbours (limits 1309 and 1987 W/cm^2, a third of the front apart). 'before': "
+          "IPOPT_WARM_START alone (every slack 1e-9 from its bound); 'now': with "
+          "IPOPT_WARM_START_INFEASIBLE where the start violates the new limit")
+    print(f"  load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     solved = {}
     for label, index, widen, limit_scale, neighbour in (
             ("soln 2", 1, 1.0, 1.0, None),
@@ -159,11 +165,18 @@ def warm_starts(cache: str) -> None:
         solved[label] = cold
         if neighbour is None:
             continue
+        with mock.patch.dict(multiple_shooting.IPOPT_WARM_START_INFEASIBLE, clear=True):
+            before = transcription.solve(solved[neighbour])
         warm = transcription.solve(solved[neighbour])
-        print(f"  {label:19s} from its glide {cold.iterations:3d} iterations, from {neighbour}'s "
-              f"solution {warm.iterations:3d}: ratio {warm.iterations / cold.iterations:.2f}; "
-              f"V_s+ {-cold.objective:.4f} / {-warm.objective:.4f} m/s (relative difference "
+        excess = transcription.measure(transcription.decision_vector(solved[neighbour]))[1]
+        print(f"  {label:19s} from its glide {cold.iterations:3d} iterations; from {neighbour}'s "
+              f"solution (its scaled excess {excess:.1e}) before {before.iterations:3d} "
+              f"(ratio {before.iterations / cold.iterations:.2f}), now {warm.iterations:3d} "
+              f"(ratio {warm.iterations / cold.iterations:.2f}); V_s+ {-cold.objective:.4f} / "
+              f"{-before.objective:.4f} / {-warm.objective:.4f} m/s (relative difference to the "
+              f"glide start's: {abs(before.objective / cold.objective - 1):.1e}, "
               f"{abs(warm.objective / cold.objective - 1):.1e})")
+    print(f"  load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 def main() -> None:
@@ -173,9 +186,14 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="shuttle solves per variant")
     parser.add_argument("--refinement-only", action="store_true",
                         help="only the refinement's cost per iteration and its warm starts")
+    parser.add_argument("--warm-starts-only", action="store_true",
+                        help="only the refinement's warm starts")
     args = parser.parse_args()
     cache = args.cache or tempfile.mkdtemp(prefix="aga-bench-cache-")
     threadpoolctl.threadpool_limits(1)
+    if args.warm_starts_only:
+        warm_starts(cache)
+        return
     if args.refinement_only:
         against_handwritten(cache, 1)
         warm_starts(cache)

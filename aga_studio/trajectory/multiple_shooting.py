@@ -44,6 +44,14 @@ SOLVERS = ("ipopt", "slsqp")
 IPOPT_WARM_START = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                     "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_mult_bound_push": 1e-9,
                     "ipopt.warm_start_slack_bound_push": 1e-9}
+#: ... and where the start violates the new problem's inequality constraints (the neighbour's
+#: heating limit was higher): the slacks of the violated rows start 1e-3 inside their bounds, not
+#: 1e-9, or the fraction-to-the-boundary rule cuts IPOPT's steps to 1e-3..0.3 for ten iterations;
+#: measured on the same refinement: a limit 5 % lower in 10 iterations instead of 16 (2 % lower: 8
+#: instead of 7), the glide's 31-33. Not for a feasible start: a design 1 % away takes 6, not 2.
+IPOPT_WARM_START_INFEASIBLE = {"ipopt.warm_start_slack_bound_push": 1e-3}
+#: the largest scaled constraint excess (outside the defects) of a feasible start
+FEASIBLE_EXCESS = 1e-6
 CONTROL_INTERPOLATIONS = ("constant", "linear")
 
 
@@ -286,6 +294,8 @@ class MultipleShooting:
         start_values = {}
         if multipliers is not None:
             options.update(IPOPT_WARM_START)
+            if self.measure(z0)[1] > FEASIBLE_EXCESS:
+                options.update(IPOPT_WARM_START_INFEASIBLE)
             start_values = {"lam_g0": multipliers[0],
                             "lam_x0": multipliers[1]}
         callback = _IpoptProgress(self, progress) if progress else None
