@@ -262,7 +262,8 @@ class MultipleShooting:
         """Solve from a guess: a TrajectoryGuess, a scaled decision vector (e.g. the previous
         solution's on this grid), or a solution, e.g. a neighbouring vehicle's (a front, a
         sweep, a dispersed case): its states, and with IPOPT its multipliers too when it was
-        solved on a grid like this one (a primal-dual warm start, IPOPT_WARM_START)."""
+        solved on a grid like this one (a primal-dual warm start, IPOPT_WARM_START, and
+        IPOPT_WARM_START_INFEASIBLE where it violates this problem's inequalities)."""
         if solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, found {solver!r}")
         multipliers = None
