@@ -34,14 +34,25 @@ def pyplot():
 
 
 def _draw_view(ax, mesh: PanelMesh, h: int, v: int, depth: int, sign: float) -> None:
+    """The mesh's panels projected on (h, v), far first (painter's order), each filled in its
+    region's colour. One gouraud-shaded triangle mesh (matplotlib's TriMesh, its three vertex
+    colours the panel's) rather than a polygon per panel: Agg fills it in one call, where a
+    PolyCollection builds a Path object per panel (~10 000 a mesh, 1.9x the whole figure's
+    CPU); its limits are set from the vertices, so matplotlib computes no extents of its own."""
+    from matplotlib.collections import TriMesh
+    from matplotlib.colors import to_rgba_array
+    from matplotlib.tri import Triangulation
+
     assert mesh.region is not None  # set on construction
     triangles = mesh.vertices[mesh.faces]  # (F, 3, 3)
     order = np.argsort(sign * triangles[:, :, depth].mean(axis=1))  # painter: far first
-    colors = np.array([REGION_COLORS[REGIONS[code]] for code in mesh.region])
-    from matplotlib.collections import PolyCollection
-
-    ax.add_collection(PolyCollection(triangles[order][:, :, [h, v]], facecolors=colors[order],
-                                     edgecolors="none", linewidths=0))
+    drawn = triangles[order]
+    corners = np.arange(3 * len(drawn)).reshape(-1, 3)
+    region_rgba = to_rgba_array([REGION_COLORS[region] for region in REGIONS])
+    panels = TriMesh(Triangulation(drawn[:, :, h].ravel(), drawn[:, :, v].ravel(), corners),
+                     facecolors=np.repeat(region_rgba[mesh.region[order]], 3, axis=0))
+    panels.set_in_layout(False)  # inside the axes' limits
+    ax.add_collection(panels, autolim=False)
     ax.set_xlim(triangles[:, :, h].min(), triangles[:, :, h].max())
     ax.set_ylim(triangles[:, :, v].min(), triangles[:, :, v].max())
     ax.set_aspect("equal")

@@ -489,8 +489,7 @@ class SuccessiveConvexification:
             tuple(virtual), quadratic)
 
     def is_dpp(self) -> bool:
-        # cvxpy's caching decorator hides is_dcp's signature from type checkers
-        return bool(self.subproblem.is_dcp(dpp=True))  # type: ignore[call-arg]
+        return bool(self.subproblem.is_dcp(dpp=True))
 
     # ------------------------------------------------------------------ merit
     def _violation(self, g: np.ndarray) -> np.ndarray:

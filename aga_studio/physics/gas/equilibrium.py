@@ -42,8 +42,9 @@ from dataclasses import dataclass
 
 import cea
 import numpy as np
-from scipy import interpolate, optimize
 
+# scipy (optimize, interpolate) is imported in the methods that build a table: a run whose
+# tables all come from the cache never needs it (~0.5 s of CPU a process)
 from .perfect_gas import (
     ExpansionResult,
     Freestream,
@@ -219,6 +220,8 @@ class CEAEquilibriumGas:
         p2 = p1 + rho1 u1^2 (1 - eps), h2 = h1 + u1^2 (1 - eps^2) / 2, and rho2 = rho(h2, p2)
         from CEA; the root in eps is bracketed away from the trivial eps = 1 (and rho2/rho1 < 100).
         """
+        from scipy import optimize
+
         s = self._solvers[False]
         h1 = float(s.reactants.calc_property(cea.ENTHALPY, s.weights, fs.t))  # J/kg
         label = (f"the HP Rankine-Hugoniot fallback after CEA's shock solver failed (u1 = "
@@ -259,6 +262,8 @@ class CEAEquilibriumGas:
         chemistry is inactive; it also works below 200 K, where CEA's equilibrium solves refuse
         the state, through CEA's polynomial extrapolation of h and c_p.
         """
+        from scipy import optimize
+
         s = self._solvers[False]
         mix, w, gas_r = s.reactants, s.weights, self.gas_constant
         h1 = float(mix.calc_property(cea.ENTHALPY, w, fs.t))
@@ -458,6 +463,8 @@ class CEAEquilibriumGas:
 
     def _sweep(self, velocity: float, rho1: float, t1: float) -> _Sweep:
         """Sample the weak branch over beta and locate detachment (cached per condition)."""
+        from scipy import optimize
+
         key = (float(velocity), float(rho1), float(t1))
         if key in self._sweeps:
             return self._sweeps[key]
@@ -532,6 +539,8 @@ class CEAEquilibriumGas:
     def oblique_shock(self, velocity, rho1, t1, deflection_rad) -> ObliqueShockResult:
         """Equilibrium tangent wedge: for each deflection, iterate paper Eq. 5 on beta (Brent's
         method on the weak branch, one CEA normal-shock solve per iterate)."""
+        from scipy import optimize
+
         fs = self.freestream(velocity, rho1, t1)
         theta = np.asarray(deflection_rad, dtype=float)
         sw = self._sweep(velocity, rho1, t1)
@@ -563,6 +572,8 @@ class CEAEquilibriumGas:
         Every quantity is a cubic spline in u = sqrt(theta_max - theta): theta(beta) has a
         quadratic maximum at detachment, so the states are smooth in u but not in theta there.
         """
+        from scipy import interpolate
+
         fs = self.freestream(velocity, rho1, t1)
         theta = np.asarray(deflection_rad, dtype=float)
         sw = self._sweep(velocity, rho1, t1)
