@@ -107,26 +107,31 @@ def test_ctrl_c_ends_the_run_in_one_line_with_exit_130_and_it_resumes_to_the_sam
     resumed run ends with the uninterrupted run's tables, bit for bit."""
     from aga_studio.optim.state import load_state
 
-    # 60 iterations, interrupted after the second: the rest (~2 s of swarm on an idle machine,
+    # 100 iterations, interrupted after the second: the rest (~3 s of swarm on an idle machine,
     # then the polish and the tables) leaves the signal time to land while the run works (with
-    # 6, and then with 20, it finished first on a loaded machine, whose scheduler starved this
-    # process's polling of the checkpoint)
-    args = [*REDUCED_PARETO, "study.iterations=60", "run.workers=2", f"run.cache_dir={cache}"]
+    # 6, 20 and 60 it finished first on a loaded machine, whose scheduler starved this process:
+    # the last time between its reading the checkpoint and the signal, while it listed the
+    # run's worker processes, which it now does at the first checkpoint, before the wait)
+    args = [*REDUCED_PARETO, "study.iterations=100", "run.workers=2", f"run.cache_dir={cache}"]
     whole = run_cli("run", *args, "hydra.run.dir=whole", cwd=workdir)
     assert whole.returncode == 0, whole.stderr
     victim = _popen("run", *args, "hydra.run.dir=run", cwd=workdir, stdout=subprocess.PIPE,
                     stderr=subprocess.PIPE, text=True, start_new_session=True)
     checkpoint = workdir / "run" / "optimizer_state" / "checkpoint.npz"
+    workers: list[int] = []  # the pool's processes, there from the first evaluation on
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and victim.poll() is None:
         try:
-            if int(load_state(checkpoint)["iteration"]) >= 2:
-                break
+            iteration = int(load_state(checkpoint)["iteration"])
         except (OSError, ValueError, KeyError):
-            pass
-        time.sleep(0.05)
+            iteration = -1
+        if iteration >= 0 and not workers:
+            workers = _children(victim.pid)
+        if iteration >= 2:
+            break
+        time.sleep(0.02)
     assert victim.poll() is None, "the run finished before it could be interrupted"
-    workers = _children(victim.pid)
+    assert workers, "the run had no worker processes"
     os.killpg(victim.pid, signal.SIGINT)
     _, stderr = victim.communicate(timeout=60)
     assert victim.returncode == 130, stderr
