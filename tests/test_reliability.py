@@ -107,16 +107,20 @@ def test_ctrl_c_ends_the_run_in_one_line_with_exit_130_and_it_resumes_to_the_sam
     resumed run ends with the uninterrupted run's tables, bit for bit."""
     from aga_studio.optim.state import load_state
 
-    # 100 iterations, interrupted after the second: the rest (~3 s of swarm on an idle machine,
+    # 60 iterations, interrupted after the second: the rest (~2 s of swarm on an idle machine,
     # then the polish and the tables) leaves the signal time to land while the run works (with
-    # 6, 20 and 60 it finished first on a loaded machine, whose scheduler starved this process:
-    # the last time between its reading the checkpoint and the signal, while it listed the
-    # run's worker processes, which it now does at the first checkpoint, before the wait)
-    args = [*REDUCED_PARETO, "study.iterations=100", "run.workers=2", f"run.cache_dir={cache}"]
+    # 6, and then with 20, it finished first on a loaded machine, whose scheduler starved this
+    # process's polling of the checkpoint)
+    args = [*REDUCED_PARETO, "study.iterations=60", "run.workers=2", f"run.cache_dir={cache}"]
     whole = run_cli("run", *args, "hydra.run.dir=whole", cwd=workdir)
     assert whole.returncode == 0, whole.stderr
+    # the run as a terminal's foreground job: SIGINT at its default disposition. A suite started
+    # in the background by a shell without job control (`cmd &` in a script) inherits SIGINT
+    # ignored, and Python keeps an ignored SIGINT ignored: the run then rightly goes on
+    # (measured: exit 0, twice, on clean clones started that way)
     victim = _popen("run", *args, "hydra.run.dir=run", cwd=workdir, stdout=subprocess.PIPE,
-                    stderr=subprocess.PIPE, text=True, start_new_session=True)
+                    stderr=subprocess.PIPE, text=True, start_new_session=True,
+                    preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     checkpoint = workdir / "run" / "optimizer_state" / "checkpoint.npz"
     workers: list[int] = []  # the pool's processes, there from the first evaluation on
     deadline = time.monotonic() + 300
