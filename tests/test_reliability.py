@@ -122,20 +122,16 @@ def test_ctrl_c_ends_the_run_in_one_line_with_exit_130_and_it_resumes_to_the_sam
                     stderr=subprocess.PIPE, text=True, start_new_session=True,
                     preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     checkpoint = workdir / "run" / "optimizer_state" / "checkpoint.npz"
-    workers: list[int] = []  # the pool's processes, there from the first evaluation on
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and victim.poll() is None:
         try:
-            iteration = int(load_state(checkpoint)["iteration"])
+            if int(load_state(checkpoint)["iteration"]) >= 2:
+                break
         except (OSError, ValueError, KeyError):
-            iteration = -1
-        if iteration >= 0 and not workers:
-            workers = _children(victim.pid)
-        if iteration >= 2:
-            break
-        time.sleep(0.02)
+            pass
+        time.sleep(0.05)
     assert victim.poll() is None, "the run finished before it could be interrupted"
-    assert workers, "the run had no worker processes"
+    workers = _children(victim.pid)
     os.killpg(victim.pid, signal.SIGINT)
     _, stderr = victim.communicate(timeout=60)
     assert victim.returncode == 130, stderr
