@@ -34,8 +34,7 @@ commands:
 
 
 def _help_text() -> str:
-    from aga_studio.registry import config_group_options  # the files: no Hydra, no physics
-    from aga_studio.spec import CONFIG_GROUPS
+    from aga_studio.registry import CONFIG_GROUPS, config_group_options  # no Hydra, no pydantic
 
     found = config_group_options()
     groups = [*CONFIG_GROUPS, *sorted(set(found) - set(CONFIG_GROUPS))]

@@ -24,13 +24,18 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.core.override_parser.types import Override, OverrideType
 from hydra.core.plugins import Plugins
-from hydra.errors import HydraException, OverrideParseException
+from hydra.errors import HydraException, MissingConfigException, OverrideParseException
 from hydra.plugins.search_path_plugin import SearchPathPlugin
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from aga_studio.errors import UserInputError, did_you_mean
-from aga_studio.registry import core_config_dir, plugin_class, plugin_config_search_paths
+from aga_studio.registry import (
+    MODEL_GROUPS,
+    core_config_dir,
+    plugin_class,
+    plugin_config_search_paths,
+)
 
 if TYPE_CHECKING:  # the validation (pydantic) is imported once a config composed
     from aga_studio.spec import ValidatedRun
@@ -156,10 +161,6 @@ def _keys_a_block_takes(block: str | None, node: Any) -> tuple[list[str], set[st
     has, and those its model accepts (a plugin's parameters, the fields of the planet, material
     and run blocks); the latter may be added with +KEY=VALUE, anything else would be refused by
     the validation."""
-    from pydantic import BaseModel
-
-    from aga_studio.spec import MODEL_GROUPS, RootSpec
-
     if not isinstance(node, DictConfig):
         return [], set()
     present = [str(key) for key in node]
@@ -170,8 +171,13 @@ def _keys_a_block_takes(block: str | None, node: Any) -> tuple[list[str], set[st
                 accepted = set(plugin_class("study", str(node.get("runner"))).Params.model_fields)
             elif block in MODEL_GROUPS:
                 accepted = set(plugin_class(block, str(node.get("plugin"))).Params.model_fields)
-            elif block in RootSpec.model_fields:
-                model = RootSpec.model_fields[block].annotation
+            else:  # the planet, material and run blocks: the validation's own models
+                from pydantic import BaseModel
+
+                from aga_studio.spec import RootSpec
+
+                field = RootSpec.model_fields.get(block)
+                model = field.annotation if field is not None else None
                 if isinstance(model, type) and issubclass(model, BaseModel):
                     accepted = set(model.model_fields)
         except UserInputError:  # an unknown plugin is reported by the validation
@@ -216,11 +222,12 @@ def _hydra_error_line(error: Exception, job: list[str]) -> str:
 
 def compose_job(loader: Any, job: list[str]) -> dict[str, Any]:
     """Compose one job's configuration and resolve it to plain data."""
-    for override in parse_overrides(job):
-        _check_group_choice(loader, override)
     try:
         return compose_job_config(job)
     except (HydraException, OmegaConfBaseException) as error:
+        if isinstance(error, MissingConfigException):  # listed only then: it costs a search
+            for override in parse_overrides(job):
+                _check_group_choice(loader, override)
         raise UserInputError(_hydra_error_line(error, job)) from None
 
 

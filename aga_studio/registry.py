@@ -29,6 +29,13 @@ ENTRY_POINT_PREFIX = "aga_studio."
 #: entry points in this group name a package whose directory holds Hydra config groups
 CONFIG_ENTRY_POINT_GROUP = "aga_studio.configs"
 KINDS = PLUGIN_KINDS
+#: config groups whose option selects a plugin by its registered name (`plugin: NAME`)
+MODEL_GROUPS = ("atmosphere", "geometry", "gas", "aerodynamics", "heating", "dynamics", "optimizer",
+                "trajectory", "point_mass_aerodynamics", "point_mass_heating", "executor",
+                "guidance")
+#: config groups of aga-studio itself (plugins may add options to them, or new groups); here,
+#: not in aga_studio.spec, so that `--help` lists them without importing pydantic
+CONFIG_GROUPS = ("study", "planet", "material", *MODEL_GROUPS)
 
 
 @dataclass(frozen=True)

@@ -22,16 +22,14 @@ from pydantic import (
 from aga_studio.contracts import Plugin, PluginParams
 from aga_studio.errors import UserInputError
 from aga_studio.params import reject_bools_for_numbers
-from aga_studio.registry import format_validation_error, plugin_class, plugin_names, validate_params
+from aga_studio.registry import (
+    MODEL_GROUPS,
+    format_validation_error,
+    plugin_class,
+    plugin_names,
+    validate_params,
+)
 from aga_studio.tolerances import ColumnTolerance, Tolerances
-
-#: config groups whose option selects a plugin by its registered name (`plugin: NAME`)
-MODEL_GROUPS = ("atmosphere", "geometry", "gas", "aerodynamics", "heating", "dynamics", "optimizer",
-                "trajectory", "point_mass_aerodynamics", "point_mass_heating", "executor",
-                "guidance")
-#: config groups of aga-studio itself (plugins may add options to them, or new groups)
-CONFIG_GROUPS = ("study", "planet", "material", *MODEL_GROUPS)
-
 
 SPEED_OF_LIGHT_M_S = 299_792_458.0
 #: bounds on a planet beyond which a value is a typo, not a body: the Sun's radius is 7e8 m,

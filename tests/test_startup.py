@@ -68,3 +68,17 @@ def test_config_groups_read_from_the_files_are_hydras():
         hydra = {group: sorted(loader.get_group_options(group)) for group in groups}
     assert listed == hydra
     assert {"study", "planet", "optimizer"} <= set(listed) and "mars_pareto" in listed["study"]
+
+
+def test_help_imports_neither_pydantic_nor_hydra_nor_numpy(tmp_path):
+    """--help reads the config groups from the files and the group names from the registry:
+    pydantic (~0.45 G instructions with its schema machinery), Hydra and numpy are not needed,
+    so a fresh interpreter must not have them after it (issue 28: --help <= 0.5 s of CPU)."""
+    program = ("import contextlib, io, sys\nfrom aga_studio.cli import main\n"
+               "with contextlib.redirect_stdout(io.StringIO()):\n    status = main(['--help'])\n"
+               "print(status, sorted({m.split('.')[0] for m in sys.modules} & "
+               "{'pydantic', 'hydra', 'omegaconf', 'numpy'}))")
+    result = subprocess.run([sys.executable, "-c", program], cwd=tmp_path, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["0", "[]"]
