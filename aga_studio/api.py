@@ -32,7 +32,7 @@ if TYPE_CHECKING:  # pandas (~0.5 s) is imported by the functions that build tab
 
 def compose(study: str, overrides: Sequence[str] = ()) -> ValidatedRun:
     """The validated configuration of `+study=NAME` with Hydra overrides (UserInputError if bad)."""
-    (run,) = preflight([f"+study={study}", *overrides], multirun=False)
+    (run,) = preflight([f"+study={study}", *overrides], multirun=False).runs
     return run
 
 

@@ -26,7 +26,7 @@ from hydra.core.override_parser.types import Override, OverrideType
 from hydra.core.plugins import Plugins
 from hydra.errors import HydraException, MissingConfigException, OverrideParseException
 from hydra.plugins.search_path_plugin import SearchPathPlugin
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from aga_studio.errors import UserInputError, did_you_mean
@@ -220,10 +220,11 @@ def _hydra_error_line(error: Exception, job: list[str]) -> str:
     return text
 
 
-def compose_job(loader: Any, job: list[str]) -> dict[str, Any]:
-    """Compose one job's configuration and resolve it to plain data."""
+def compose_job(loader: Any, job: list[str]) -> DictConfig:
+    """One job's composed configuration with Hydra's own node (`hydra`, which says where the
+    run writes): one composition serves the validation and the output directory."""
     try:
-        return compose_job_config(job)
+        return compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
     except (HydraException, OmegaConfBaseException) as error:
         if isinstance(error, MissingConfigException):  # listed only then: it costs a search
             for override in parse_overrides(job):
@@ -231,10 +232,15 @@ def compose_job(loader: Any, job: list[str]) -> dict[str, Any]:
         raise UserInputError(_hydra_error_line(error, job)) from None
 
 
-def compose_job_config(job: list[str]) -> dict[str, Any]:
-    """compose() in the active Hydra context, resolved to plain data (Hydra's errors pass)."""
-    cfg = compose(config_name=PRIMARY_CONFIG, overrides=job)
-    container = OmegaConf.to_container(cfg, resolve=True)
+def job_data(cfg: DictConfig, job: list[str]) -> dict[str, Any]:
+    """A composed job without Hydra's node, resolved to plain data (as compose() without
+    return_hydra_config gives it)."""
+    with open_dict(cfg):
+        del cfg["hydra"]
+    try:
+        container = OmegaConf.to_container(cfg, resolve=True)
+    except OmegaConfBaseException as error:
+        raise UserInputError(_hydra_error_line(error, job)) from None
     assert isinstance(container, dict)  # the primary config is a mapping
     return {str(key): value for key, value in container.items()}
 
@@ -242,17 +248,53 @@ def compose_job_config(job: list[str]) -> dict[str, Any]:
 def compose_config(overrides: list[str], sources: ConfigSources | None = None) -> dict[str, Any]:
     """The resolved configuration of one job's overrides, as `aga-studio run` would compose it."""
     with hydra_context(sources) as loader:
-        return compose_job(loader, list(overrides))
+        job = list(overrides)
+        return job_data(compose_job(loader, job), job)
+
+
+@dataclass(frozen=True)
+class OutputDir:
+    """Where Hydra will write a command line's results."""
+
+    path: Path  #: hydra.run.dir, or hydra.sweep.dir of a multirun
+    time_dependent: bool  #: a ${now:...} in it: Hydra's own value may differ by a second
+    numbered_jobs: bool  #: a multirun's job directories are SWEEP_DIR/<job number> (default)
+
+
+def _output_dir(cfg: DictConfig, job: list[str], multirun: bool) -> OutputDir:
+    """The output directory of the first job's composed configuration (Hydra's node in it)."""
+    try:
+        node = cfg.hydra.sweep if multirun else cfg.hydra.run
+        raw = OmegaConf.to_container(node, resolve=False)
+        subdir = OmegaConf.to_container(cfg.hydra.sweep, resolve=False)
+        assert isinstance(raw, dict) and isinstance(subdir, dict)  # mappings in Hydra's schema
+        resolved = node.dir  # this key only: a sweep's subdir needs the job number
+    except (HydraException, OmegaConfBaseException) as error:
+        raise UserInputError(_hydra_error_line(error, job)) from None
+    return OutputDir(Path(str(resolved)), "${now:" in str(raw["dir"]),
+                     str(subdir["subdir"]).replace(" ", "") == "${hydra.job.num}")
+
+
+@dataclass(frozen=True)
+class Preflight:
+    """Every job of a command line composed and validated, and where the run will write."""
+
+    runs: list[ValidatedRun]  #: empty unless validated
+    output: OutputDir | None  #: None unless validated (Hydra's --cfg shows a config as it is)
 
 
 def preflight(overrides: list[str], multirun: bool, validate: bool = True,
-              sources: ConfigSources | None = None) -> list[ValidatedRun]:
+              sources: ConfigSources | None = None) -> Preflight:
     """Compose and validate every job of a command line; UserInputError on the first bad one."""
     jobs = expand_sweeps(parse_overrides(overrides), multirun)
     validated = []
+    output: OutputDir | None = None
     with hydra_context(sources) as loader:
         for job in jobs:
-            config = compose_job(loader, job)
+            cfg = compose_job(loader, job)
+            if validate and output is None:
+                output = _output_dir(cfg, job, multirun)
+            config = job_data(cfg, job)
             if not validate:
                 continue
             if config.get("study") is None:
@@ -277,35 +319,4 @@ def preflight(overrides: list[str], multirun: bool, validate: bool = True,
             except ValueError as error:
                 raise UserInputError(" ".join(str(error).split())) from None
             validated.append(run)
-    return validated
-
-
-def output_dir(overrides: list[str], multirun: bool,
-               sources: ConfigSources | None = None) -> tuple[Path, bool]:
-    """The directory Hydra will write (hydra.run.dir, or hydra.sweep.dir of a multirun) and
-    whether it depends on the time (a ${now:...} in it: Hydra's own value may differ by a
-    second from this one)."""
-    job = expand_sweeps(parse_overrides(overrides), multirun)[0]
-    with hydra_context(sources):
-        try:
-            cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
-            node = cfg.hydra.sweep if multirun else cfg.hydra.run
-            container = OmegaConf.to_container(node, resolve=False)
-            assert isinstance(container, dict)  # hydra.run / hydra.sweep are mappings
-            raw = container["dir"]
-            resolved = node.dir  # this key only: a sweep's subdir needs the job number
-        except (HydraException, OmegaConfBaseException) as error:
-            raise UserInputError(_hydra_error_line(error, job)) from None
-    return Path(str(resolved)), "${now:" in str(raw)
-
-
-def sweep_subdir_is_job_number(overrides: list[str],
-                               sources: ConfigSources | None = None) -> bool:
-    """True when a multirun's job directories are SWEEP_DIR/<job number> (the default)."""
-    job = expand_sweeps(parse_overrides(overrides), True)[0]
-    with hydra_context(sources):
-        cfg = compose(config_name=PRIMARY_CONFIG, overrides=job, return_hydra_config=True)
-        container = OmegaConf.to_container(cfg.hydra.sweep, resolve=False)
-        assert isinstance(container, dict)  # hydra.sweep is a mapping
-        raw = container["subdir"]
-    return str(raw).replace(" ", "") == "${hydra.job.num}"
+    return Preflight(validated, output)

@@ -24,10 +24,9 @@ from aga_studio import __version__
 from aga_studio.composition import (
     PRIMARY_CONFIG,
     ConfigSources,
-    output_dir,
+    OutputDir,
     preflight,
     register_search_path,
-    sweep_subdir_is_job_number,
 )
 from aga_studio.errors import PluginFailed, RunFailed, UserInputError, os_error_line
 from aga_studio.provenance import git_commit, host_info, package_versions, physics_hash
@@ -382,8 +381,8 @@ def hydra_task(cfg: DictConfig) -> None:
     print(f"aga-studio: results in {run_dir}")
 
 
-def _claim_output_dir(overrides: list[str], multirun: bool, validated: list[ValidatedRun],
-                      sources: ConfigSources) -> str | None:
+def _claim_output_dir(output: OutputDir, multirun: bool,
+                      validated: list[ValidatedRun]) -> str | None:
     """Before Hydra writes anything: the run (or sweep) directory must be usable and free.
 
     The directory is locked now, for this process's life, so that a concurrent run into it is
@@ -395,12 +394,12 @@ def _claim_output_dir(overrides: list[str], multirun: bool, validated: list[Vali
     from aga_studio.contracts import Pipeline
     from aga_studio.store import PROVENANCE_FILE, read_provenance
 
-    path, time_dependent = output_dir(overrides, multirun, sources)
+    path, time_dependent = output.path, output.time_dependent
     what = "sweep directory" if multirun else "run directory"
     check_writable_dir(path, what, create=not time_dependent)
     if is_locked(path):  # in use: say by whom, before judging what it holds
         RunDirLock(path).acquire()
-    if multirun and sweep_subdir_is_job_number(overrides, sources):
+    if multirun and output.numbered_jobs:
         for number, run in enumerate(validated):
             job_dir = path / str(number)
             if (job_dir / PROVENANCE_FILE).is_file():
@@ -446,10 +445,10 @@ def main() -> int:
         overrides = list(args.overrides)
         try:
             sources = ConfigSources.of(overrides, args.config_dir)
-            validated = preflight(overrides, multirun=args.multirun, validate=validate,
-                                  sources=sources)
-            if validate:
-                pinned = _claim_output_dir(overrides, args.multirun, validated, sources)
+            checked = preflight(overrides, multirun=args.multirun, validate=validate,
+                                sources=sources)
+            if checked.output is not None:  # validated
+                pinned = _claim_output_dir(checked.output, args.multirun, checked.runs)
                 if pinned is not None:
                     sys.argv.append(pinned)  # Hydra reads its command line from sys.argv
         except UserInputError as error:

@@ -242,7 +242,7 @@ def test_a_misspelling_is_never_hinted_as_a_plus_key():
         preflight([DESIGN, "aerodynamics.kernel=numpy"], multirun=False, validate=False)
     assert "to add it use +aerodynamics.kernel=numpy" in str(absent.value)
     (run,) = preflight([DESIGN, "+aerodynamics.kernel=numpy", "+design.altitude_m=30000"],
-                       multirun=False)
+                       multirun=False).runs
     assert run.config["aerodynamics"]["kernel"] == "numpy"
     with pytest.raises(UserInputError) as misspelt:
         preflight([GRAVITY_ASSIST, "study.v_inf=3"], multirun=False, validate=False)
