@@ -22,7 +22,7 @@ any exit on that range leaves on a hyperbola.
 Exit. At every point the outgoing hyperbola has V_inf+^2 = V^2 - 2 mu/r and half-deflection
 asin(1/e+), e+ = 1 + r V_inf+^2/mu. Total bending = asin(1/e-) + theta + asin(1/e+); the turn is
 toward V_p (outgoing angle alpha - bending, flyby.py's convention) and the exit maximizes
-V_s+ = |V_p + V_inf+|: the best grid point, refined by a bounded scalar search on the quadrature.
+V_s+ = |V_p + V_inf+|: the best grid point, refined by a golden-section search on the quadrature.
 """
 
 from __future__ import annotations
@@ -63,6 +63,31 @@ def _gauss_legendre_integrals(n: int) -> np.ndarray:
 
 
 _GL8_INTEGRAL = _gauss_legendre_integrals(8)
+
+
+_INVERSE_GOLDEN_RATIO = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+def _golden_section_max(f: Callable[[float], float], lo: float, hi: float,
+                        xatol: float) -> tuple[float, float]:
+    """(x, f(x)) at the maximum of f on [lo, hi], f unimodal there, x within xatol: the
+    golden-section search (each step keeps 0.618 of the bracket, one call of f). Scalar Python
+    on purpose: scipy's minimize_scalar cost ~0.1-0.4 ms of overhead a glide (more than its ~40
+    calls of f here), and importing scipy.optimize 0.8 G instructions in every worker process."""
+    a, b = lo, hi
+    c = b - _INVERSE_GOLDEN_RATIO * (b - a)
+    d = a + _INVERSE_GOLDEN_RATIO * (b - a)
+    fc, fd = f(c), f(d)
+    while b - a > xatol:
+        if fc > fd:  # the maximum is in [a, d]
+            b, d, fd = d, c, fc
+            c = b - _INVERSE_GOLDEN_RATIO * (b - a)
+            fc = f(c)
+        else:  # in [c, b]
+            a, c, fc = c, d, fd
+            d = a + _INVERSE_GOLDEN_RATIO * (b - a)
+            fd = f(d)
+    return (c, fc) if fc > fd else (d, fd)
 
 
 def _horner(coefficients: list[float], x: float) -> float:
@@ -258,13 +283,10 @@ def equilibrium_glide(
         return math.sqrt(planet_speed_m_s**2 + v_inf**2 + 2.0 * planet_speed_m_s * v_inf
                          * math.cos(approach_angle_rad - bending))
 
-    from scipy.optimize import minimize_scalar  # scipy: imported by the one search that needs it
-
-    search = minimize_scalar(lambda s: -v_s_exit(s), bounds=(lo, hi), method="bounded",
-                             options={"xatol": 1e-10 * max(sigma_max, 1.0)})
-    sigma_exit = float(search.x)
-    # The bounded search never evaluates the bounds themselves: keep a grid point if it is better.
-    if v_s[best] >= -search.fun:
+    sigma_exit, v_s_searched = _golden_section_max(v_s_exit, lo, hi,
+                                                   1e-10 * max(sigma_max, 1.0))
+    # The search never evaluates the bounds themselves: keep a grid point if it is better.
+    if v_s[best] >= v_s_searched:
         sigma_exit = float(edges[best])
     theta_exit = theta_at(sigma_exit)
     time_series = time_coefficients.tolist()

@@ -15,6 +15,7 @@ from aga_studio.physics.flyby import gravity_assist, heliocentric_speed_m_s
 from aga_studio.physics.glide import (
     _GL8_INTEGRAL,
     _GL8_X,
+    _golden_section_max,
     _horner,
     constant_lift_to_drag_polar,
     equilibrium_glide,
@@ -210,3 +211,23 @@ def test_exit_search_interpolant_integrates_polynomials_to_degree_7_exactly():
             assert got == pytest.approx(tau ** (degree + 1) / (degree + 1), rel=1e-13, abs=1e-15)
     weights_on_0_1 = 0.5 * np.polynomial.legendre.leggauss(8)[1]
     np.testing.assert_allclose(_GL8_INTEGRAL.sum(axis=1), weights_on_0_1, rtol=0, atol=2e-15)
+
+
+@pytest.mark.parametrize("peak", [0.0123, 0.5, 0.9876])
+def test_golden_section_finds_the_maximum_within_its_tolerance(peak):
+    """The exit search on a function whose maximum is known: x within xatol of it, or within
+    what rounding lets any search resolve on so flat a top (f values 1 ulp apart are
+    |x - peak| ~ sqrt(2 eps |f| / |f''|) apart, ~2e-8 here), and the value returned is f at the
+    x returned; the bounds are never evaluated."""
+    calls = []
+
+    def f(x):
+        calls.append(x)
+        return 2.0 - (x - peak) ** 2 * (1.0 + x)
+
+    x, value = _golden_section_max(f, 0.0, 1.0, 1e-9)
+    resolvable = math.sqrt(2.0 * np.finfo(float).eps * 2.0 / (2.0 * (1.0 + peak)))
+    assert abs(x - peak) <= 1e-9 + 2.0 * resolvable
+    assert value == f(x)
+    assert 0.0 < min(calls) and max(calls) < 1.0
+    assert len(calls) <= 48  # log(1e-9) / log(0.618) + 2 calls
