@@ -370,15 +370,18 @@ def dask_cluster(tmp_path):
         with Client(address, timeout=30) as client:
             client.wait_for_workers(2, timeout=180)
         yield address
-    finally:
-        for process in reversed(processes):
-            process.send_signal(signal.SIGINT)
-        for process in reversed(processes):
-            try:
-                process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+    finally:  # the workers first, then the scheduler: a worker whose scheduler stops with it
+        # does not exit, and its nanny kills it after 8 s of grace (measured: 8.2 s, now 0.75 s)
+        workers, scheduler = processes[1:], processes[0]
+        for batch in (workers, [scheduler]):
+            for process in batch:
+                process.send_signal(signal.SIGINT)
+            for process in batch:
+                try:
+                    process.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    process.kill()
+                    process.wait()
 
 
 @pytest.fixture(scope="module")
@@ -453,10 +456,11 @@ def test_dask_a_worker_that_dies_mid_chunk_loses_nothing_and_repeats_nothing(das
 @pytest.mark.slow
 def test_rows_are_bit_identical_on_every_executor_and_worker_count(workdir, cache,
                                                                    dask_cluster):
-    """executor=local with 1 and 2 workers, executor=dask on a LocalCluster of 2 workers and on
-    a real scheduler with two worker processes: the same tables, bit for bit."""
+    """executor=local with 1 and 2 workers and executor=dask on a real scheduler with two
+    worker processes: the same tables, bit for bit. (executor=dask on the LocalCluster it
+    starts itself is the same dispatch on another cluster: tests/test_monte_carlo.py runs it,
+    bit for bit against 2 local workers.)"""
     ways = {"local1": ["run.workers=1"], "local2": ["run.workers=2"],
-            "dask_local": ["executor=dask", "run.workers=2"],
             "dask_cluster": ["executor=dask", f"executor.address={dask_cluster}"]}
     for name, overrides in ways.items():
         result = run_cli("run", *BIT_FOR_BIT, *overrides, f"run.cache_dir={cache}",

@@ -322,9 +322,9 @@ def _popen(work: Path, args: list[str]) -> subprocess.Popen:
 @pytest.mark.slow
 def test_a_real_dask_cluster_gives_the_same_rows_even_with_a_worker_killed(
         work, refined, reference, dask_cluster):  # noqa: F811
-    assert_same(monte_carlo(work, refined, "dask_cluster", "executor=dask",
-                            f"executor.address={dask_cluster}", "run.workers=2"),
-                reference, "dask_cluster")
+    """A `dask scheduler` with two `dask worker` processes, one of them killed mid-run: every
+    case once, the same rows as the local reference (a run without the kill proves nothing
+    more, and was dropped: it cost a Monte Carlo run on the cluster)."""
     from distributed import Client
 
     with Client(dask_cluster, timeout=30) as client:
