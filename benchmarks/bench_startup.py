@@ -9,6 +9,11 @@ started a second interpreter (os.execv), which this baseline leaves out (it cost
 
     python benchmarks/bench_startup.py [--repeats 5]
 
+Where `perf` is installed, the instructions each command retires (`perf stat -e
+instructions`, median of the same repeats) are printed too: they do not change with the VM's
+speed, which varied ~2.4x between sessions on this project's machine, so they are the figures to
+compare across days.
+
 The children run without PYTHONDONTWRITEBYTECODE (which some images set): a user's interpreter
 writes the package's bytecode at its first import and reuses it, and the first of the repeats
 here writes it too, so the median is the CPU of a start-up from bytecode.
@@ -21,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -55,6 +61,26 @@ def median_cpu_s(argv: list[str], cwd: str, repeats: int) -> float:
     return statistics.median(child_cpu_s(argv, cwd) for _ in range(repeats))
 
 
+def child_instructions(argv: list[str], cwd: str) -> float | None:
+    """Instructions the command retires in user and kernel mode, by `perf stat` (None where
+    perf is missing or not permitted)."""
+    if shutil.which("perf") is None:
+        return None
+    result = subprocess.run(["perf", "stat", "-x", ",", "-e", "instructions", *argv], cwd=cwd,
+                            capture_output=True, text=True, check=False, env=CHILD_ENV)
+    for line in result.stderr.splitlines():
+        fields = line.split(",")
+        if len(fields) > 2 and fields[2].startswith("instructions") and fields[0].isdigit():
+            return float(fields[0])
+    return None
+
+
+def median_instructions_g(argv: list[str], cwd: str, repeats: int) -> float | None:
+    counts = [child_instructions(argv, cwd) for _ in range(repeats)]
+    known = [count for count in counts if count is not None]
+    return statistics.median(known) / 1e9 if known else None
+
+
 def main() -> None:
     print_machine()
     parser = argparse.ArgumentParser()
@@ -62,15 +88,17 @@ def main() -> None:
     args = parser.parse_args()
     interpreter = median_cpu_s([sys.executable, "-c", "pass"], ".", args.repeats)
     print(f"python -c pass: {interpreter:.3f} s CPU (the floor)")
-    print(f"{'command':<15} {'now s':>7} {'eager s':>8} {'ratio':>6}  (median CPU of "
-          f"{args.repeats}; target <= 0.5 s)")
+    print(f"{'command':<15} {'now s':>7} {'eager s':>8} {'ratio':>6} {'now G instr':>12}  "
+          f"(median CPU of {args.repeats}; target <= 0.5 s)")
     with tempfile.TemporaryDirectory() as cwd:  # a config error writes nothing; kept apart
         for name, command in COMMANDS.items():
-            now = median_cpu_s([sys.executable, "-c", PROGRAM.format(eager="pass"), *command],
-                               cwd, args.repeats)
+            argv = [sys.executable, "-c", PROGRAM.format(eager="pass"), *command]
+            now = median_cpu_s(argv, cwd, args.repeats)
             eager = median_cpu_s([sys.executable, "-c", PROGRAM.format(eager=EAGER), *command],
                                  cwd, args.repeats)
-            print(f"{name:<15} {now:>7.3f} {eager:>8.3f} {eager / now:>6.2f}"
+            instructions = median_instructions_g(argv, cwd, args.repeats)
+            counted = "n/a (no perf)" if instructions is None else f"{instructions:.3f}"
+            print(f"{name:<15} {now:>7.3f} {eager:>8.3f} {eager / now:>6.2f} {counted:>12}"
                   f"{'' if now <= 0.5 else '  over the target'}")
 
 

@@ -451,23 +451,26 @@ def _free_port() -> int:
 
 
 @pytest.mark.slow  # >= 3 s: the connect timeout itself
-def test_an_unreachable_scheduler_says_so_within_its_10_s():
-    """The pool the study opens (DaskExecutor.open with the default connect timeout, 10 s),
-    timed here from the ask to the error (the CLI's own start and exit are not the
-    scheduler's time: the CLI test below checks the line)."""
+def test_an_unreachable_scheduler_says_so_within_its_timeout():
+    """The pool the study opens (DaskExecutor.open), timed here from the ask to the error with
+    a 1 s connect timeout (the default, 10 s, is the same code: waiting it out here cost 10 s
+    of the suite), and the CLI's own start and exit are not the scheduler's time: the CLI test
+    below checks the line."""
     import distributed  # noqa: F401 (imported before the clock starts, as a run has by then)
 
     from aga_studio.builtin.executors import DaskExecutor, DaskExecutorParams
     from aga_studio.contracts import PoolOptions
     from aga_studio.errors import UserInputError
 
+    assert DaskExecutorParams().connect_timeout_s == 10.0  # the documented default
     port = _free_port()
-    executor = DaskExecutor(DaskExecutorParams(address=f"tcp://127.0.0.1:{port}"))
+    executor = DaskExecutor(DaskExecutorParams(address=f"tcp://127.0.0.1:{port}",
+                                               connect_timeout_s=1.0))
     started = time.monotonic()
     with pytest.raises(UserInputError, match=r"^executor.address: no Dask scheduler answered "
-                       rf"at 'tcp://127.0.0.1:{port}' within 10 s"):
+                       rf"at 'tcp://127.0.0.1:{port}' within 1 s"):
         executor.open(None, PoolOptions(2))
-    assert time.monotonic() - started < 10 + 2  # the timeout, and the client's own teardown
+    assert time.monotonic() - started < 1 + 2  # the timeout, and the client's own teardown
 
 
 @pytest.mark.slow
