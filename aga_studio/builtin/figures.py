@@ -60,9 +60,13 @@ def _draw_view(ax, mesh: PanelMesh, h: int, v: int, depth: int, sign: float) -> 
     ax.set_ylabel(AXIS_NAMES[v])
 
 
-def save_figure(fig, path: Path) -> Path:
+def save_figure(fig, path: Path, crop: bool = False) -> Path:
+    """The figure as PNG at `path` (atomic). At its own size, laid out by its own tight_layout;
+    `crop` trims it to what is drawn (bbox_inches="tight", which draws the whole figure once
+    more only to measure it: ~45 % of a save, measured) for the figures whose equal-aspect axes
+    leave margins no layout removes."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=130, bbox_inches="tight")
+    fig.savefig(buffer, format="png", dpi=130, bbox_inches="tight" if crop else None)
     pyplot().close(fig)
     atomic_write_bytes(path, buffer.getvalue())
     return path

@@ -388,7 +388,7 @@ def surface_views(mesh: PanelMesh, field: thermal.SurfaceField, max_temperature_
                        label="wall temperature $T_w$, K (grey: leeward/base, not modelled)")
     bar.ax.axhline(max_temperature_k, color="cyan", lw=2)
     fig.suptitle(title, fontsize=10)
-    return save_figure(fig, path)
+    return save_figure(fig, path, crop=True)  # laid out by the crop (the colour bar's axes)
 
 
 def field_file_stem(time_s: float) -> str:

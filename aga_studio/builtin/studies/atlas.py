@@ -406,4 +406,5 @@ class AtlasStudy(Study):
         ax.set(xlabel=r"$V_\infty^-$, km/s", ylabel="approach angle, deg",
                title=f"{name}: L/D = {self.params.lift_to_drag:g}, "
                      f"r_n = {self.params.nose_radius_m:g} m")
+        fig.tight_layout()
         save_figure(fig, context.run_dir / f"atlas_{name}.png")

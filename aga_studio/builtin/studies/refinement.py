@@ -728,5 +728,5 @@ def figures(refinement: pd.DataFrame, trajectory: pd.DataFrame, scenario: AgaSce
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    save_figure(fig, run_dir / "refinement_velocity_vectors.png")
+    save_figure(fig, run_dir / "refinement_velocity_vectors.png", crop=True)  # equal aspect
     return arcs
