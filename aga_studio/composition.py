@@ -232,7 +232,7 @@ def compose_job(loader: Any, job: list[str]) -> DictConfig:
         raise UserInputError(_hydra_error_line(error, job)) from None
 
 
-def job_data(cfg: DictConfig, job: list[str]) -> dict[str, Any]:
+def _job_data(cfg: DictConfig, job: list[str]) -> dict[str, Any]:
     """A composed job without Hydra's node, resolved to plain data (as compose() without
     return_hydra_config gives it)."""
     with open_dict(cfg):
@@ -249,7 +249,7 @@ def compose_config(overrides: list[str], sources: ConfigSources | None = None) -
     """The resolved configuration of one job's overrides, as `aga-studio run` would compose it."""
     with hydra_context(sources) as loader:
         job = list(overrides)
-        return job_data(compose_job(loader, job), job)
+        return _job_data(compose_job(loader, job), job)
 
 
 @dataclass(frozen=True)
@@ -294,7 +294,7 @@ def preflight(overrides: list[str], multirun: bool, validate: bool = True,
             cfg = compose_job(loader, job)
             if validate and output is None:
                 output = _output_dir(cfg, job, multirun)
-            config = job_data(cfg, job)
+            config = _job_data(cfg, job)
             if not validate:
                 continue
             if config.get("study") is None:
