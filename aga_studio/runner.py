@@ -198,6 +198,8 @@ def _ending_signals() -> Iterator[None]:
             signal.signal(signum, handler)
         if streams and not enabled:
             faulthandler.disable()
+
+
 def _close_progress_bars() -> None:
     """End the progress bars a failed study left open, so that the failure line starts a line
     of its own (a bar ends in a carriage return, not a newline) and no bar is drawn after it."""
