@@ -34,7 +34,7 @@ from aga_studio.builtin.studies.refinement import (
     _Start,
 )
 from aga_studio.builtin.trajectory import checked_solution
-from aga_studio.contracts import HeatingModel, Planet, Plugin, StudyContext, TrajectoryOptimizer
+from aga_studio.contracts import Planet, Plugin, StudyContext, TrajectoryOptimizer
 from aga_studio.physics.heating import W_PER_CM2
 from aga_studio.trajectory.aga import AgaScenario, aga_problem
 from aga_studio.trajectory.ocp import TrajectorySolution
@@ -97,20 +97,7 @@ class PlaneChangeStudy(RefinementStudy):
     def run(self, context: StudyContext) -> None:
         import pandas as pd
 
-        p = self.params
-        planet = context.planet
-        scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
-                               planet.atmosphere_interface_altitude_m, p.v_inf_minus_m_s,
-                               p.heliocentric_speed_m_s, math.radians(p.approach_angle_deg))
-        if context.config.get("point_mass_aerodynamics") is not None:
-            starts = [self._point_mass_start(context, scenario)]
-            heating = context.load_model(HeatingModel)
-        else:
-            evaluator = self._evaluator(context, scenario)
-            starts = [self._waverider_start(evaluator, scenario, vehicle)
-                      for vehicle in self._waverider_vehicles(context)]
-            heating = evaluator.heating
-        flight = _Flight(context.atmosphere, heating, context.material)
+        scenario, starts, flight = self._scenario_and_starts(context)
         optimizer = context.load_model(TrajectoryOptimizer)
         name = context.model_name("trajectory")
         rows, trajectories = [], []

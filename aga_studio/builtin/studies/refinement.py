@@ -285,9 +285,10 @@ class RefinementStudy(Study):
         # ValueError: study.cl_max
         point_mass_polar(PointMassVehicle.of_params(aerodynamics, self.params))
 
-    def run(self, context: StudyContext) -> None:
-        import pandas as pd
-
+    def _scenario_and_starts(self, context: StudyContext
+                             ) -> tuple[AgaScenario, list[_Start], _Flight]:
+        """The pass's scenario, each vehicle's start (the point-mass vehicle's, or every
+        waverider's from its glide) and the models a flown pass is judged with."""
         p = self.params
         planet = context.planet
         scenario = AgaScenario(planet.mu_m3_s2, planet.radius_m,
@@ -301,7 +302,12 @@ class RefinementStudy(Study):
             starts = [self._waverider_start(evaluator, scenario, vehicle)
                       for vehicle in self._waverider_vehicles(context)]
             heating = evaluator.heating
-        flight = _Flight(context.atmosphere, heating, context.material)
+        return scenario, starts, _Flight(context.atmosphere, heating, context.material)
+
+    def run(self, context: StudyContext) -> None:
+        import pandas as pd
+
+        scenario, starts, flight = self._scenario_and_starts(context)
         name = context.model_name("trajectory")
         rows, trajectories, histories = [], [], []
         for row, trajectory, history in self._refine_all(context, name, scenario, flight,
