@@ -22,7 +22,7 @@ any exit on that range leaves on a hyperbola.
 Exit. At every point the outgoing hyperbola has V_inf+^2 = V^2 - 2 mu/r and half-deflection
 asin(1/e+), e+ = 1 + r V_inf+^2/mu. Total bending = asin(1/e-) + theta + asin(1/e+); the turn is
 toward V_p (outgoing angle alpha - bending, flyby.py's convention) and the exit maximizes
-V_s+ = |V_p + V_inf+|: the best grid point, refined by a golden-section search on the quadrature.
+V_s+ = |V_p + V_inf+|: the best grid point, refined by Brent's bounded search on the quadrature.
 """
 
 from __future__ import annotations
@@ -65,29 +65,63 @@ def _gauss_legendre_integrals(n: int) -> np.ndarray:
 _GL8_INTEGRAL = _gauss_legendre_integrals(8)
 
 
-_INVERSE_GOLDEN_RATIO = (math.sqrt(5.0) - 1.0) / 2.0
+#: the golden-section fraction (3 - sqrt 5) / 2 of Brent's search
+_GOLDEN_FRACTION = (3.0 - math.sqrt(5.0)) / 2.0
+_SQRT_EPS = math.sqrt(np.finfo(float).eps)
 
 
-def _golden_section_max(f: Callable[[float], float], lo: float, hi: float,
-                        xatol: float) -> tuple[float, float]:
-    """(x, f(x)) at the maximum of f on [lo, hi], f unimodal there, x within xatol: the
-    golden-section search (each step keeps 0.618 of the bracket, one call of f). Scalar Python
-    on purpose: scipy's minimize_scalar cost ~0.1-0.4 ms of overhead a glide (more than its ~40
-    calls of f here), and importing scipy.optimize 0.8 G instructions in every worker process."""
+def _bounded_max(f: Callable[[float], float], lo: float, hi: float,
+                 xatol: float) -> tuple[float, float]:
+    """(x, f(x)) at the maximum of f on (lo, hi), f unimodal there: Brent's method (Brent 1973,
+    "Algorithms for Minimization without Derivatives", ch. 5: parabolic steps through the best
+    three points where they stay inside the bracket and shrink, golden-section steps otherwise),
+    x to sqrt(eps) |x| + xatol / 3. The bounds are never evaluated. Scalar Python on purpose:
+    the ~12 calls of f cost less than scipy's minimize_scalar's own overhead per glide, and
+    importing scipy.optimize costs 0.8 G instructions in every worker process."""
     a, b = lo, hi
-    c = b - _INVERSE_GOLDEN_RATIO * (b - a)
-    d = a + _INVERSE_GOLDEN_RATIO * (b - a)
-    fc, fd = f(c), f(d)
-    while b - a > xatol:
-        if fc > fd:  # the maximum is in [a, d]
-            b, d, fd = d, c, fc
-            c = b - _INVERSE_GOLDEN_RATIO * (b - a)
-            fc = f(c)
-        else:  # in [c, b]
-            a, c, fc = c, d, fd
-            d = a + _INVERSE_GOLDEN_RATIO * (b - a)
-            fd = f(d)
-    return (c, fc) if fc > fd else (d, fd)
+    x = w = v = a + _GOLDEN_FRACTION * (b - a)
+    fx = fw = fv = -f(x)  # minimized
+    step = previous_step = 0.0
+    while True:
+        middle = 0.5 * (a + b)
+        tol = _SQRT_EPS * abs(x) + xatol / 3.0
+        if abs(x - middle) <= 2.0 * tol - 0.5 * (b - a):
+            return x, -fx
+        parabolic = False
+        if abs(previous_step) > tol:  # the parabola through x, w and v
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            # trusted if it moves less than half the step before last and stays inside
+            if abs(p) < abs(0.5 * q * previous_step) and q * (a - x) < p < q * (b - x):
+                previous_step, step = step, p / q
+                parabolic = True
+                if (x + step) - a < 2.0 * tol or b - (x + step) < 2.0 * tol:
+                    step = tol if x < middle else -tol
+        if not parabolic:  # golden section into the larger part
+            previous_step = (b - x) if x < middle else (a - x)
+            step = _GOLDEN_FRACTION * previous_step
+        u = x + (step if abs(step) >= tol else math.copysign(tol, step))
+        fu = -f(u)
+        if fu <= fx:
+            if u < x:
+                b = x
+            else:
+                a = x
+            v, fv, w, fw, x, fx = w, fw, x, fx, u, fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v, fv, w, fw = w, fw, u, fu
+            elif fu <= fv or v in (x, w):
+                v, fv = u, fu
 
 
 def _horner(coefficients: list[float], x: float) -> float:
@@ -283,8 +317,7 @@ def equilibrium_glide(
         return math.sqrt(planet_speed_m_s**2 + v_inf**2 + 2.0 * planet_speed_m_s * v_inf
                          * math.cos(approach_angle_rad - bending))
 
-    sigma_exit, v_s_searched = _golden_section_max(v_s_exit, lo, hi,
-                                                   1e-10 * max(sigma_max, 1.0))
+    sigma_exit, v_s_searched = _bounded_max(v_s_exit, lo, hi, 1e-10 * max(sigma_max, 1.0))
     # The search never evaluates the bounds themselves: keep a grid point if it is better.
     if v_s[best] >= v_s_searched:
         sigma_exit = float(edges[best])

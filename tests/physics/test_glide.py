@@ -15,7 +15,7 @@ from aga_studio.physics.flyby import gravity_assist, heliocentric_speed_m_s
 from aga_studio.physics.glide import (
     _GL8_INTEGRAL,
     _GL8_X,
-    _golden_section_max,
+    _bounded_max,
     _horner,
     constant_lift_to_drag_polar,
     equilibrium_glide,
@@ -214,7 +214,7 @@ def test_exit_search_interpolant_integrates_polynomials_to_degree_7_exactly():
 
 
 @pytest.mark.parametrize("peak", [0.0123, 0.5, 0.9876])
-def test_golden_section_finds_the_maximum_within_its_tolerance(peak):
+def test_the_exit_search_finds_the_maximum_within_its_tolerance(peak):
     """The exit search on a function whose maximum is known: x within xatol of it, or within
     what rounding lets any search resolve on so flat a top (f values 1 ulp apart are
     |x - peak| ~ sqrt(2 eps |f| / |f''|) apart, ~2e-8 here), and the value returned is f at the
@@ -225,9 +225,9 @@ def test_golden_section_finds_the_maximum_within_its_tolerance(peak):
         calls.append(x)
         return 2.0 - (x - peak) ** 2 * (1.0 + x)
 
-    x, value = _golden_section_max(f, 0.0, 1.0, 1e-9)
+    x, value = _bounded_max(f, 0.0, 1.0, 1e-9)
     resolvable = math.sqrt(2.0 * np.finfo(float).eps * 2.0 / (2.0 * (1.0 + peak)))
     assert abs(x - peak) <= 1e-9 + 2.0 * resolvable
     assert value == f(x)
     assert 0.0 < min(calls) and max(calls) < 1.0
-    assert len(calls) <= 48  # log(1e-9) / log(0.618) + 2 calls
+    assert len(calls) <= 20  # parabolic steps on a smooth top (golden-section alone: ~45)
