@@ -231,3 +231,24 @@ def test_the_exit_search_finds_the_maximum_within_its_tolerance(peak):
     assert value == f(x)
     assert 0.0 < min(calls) and max(calls) < 1.0
     assert len(calls) <= 20  # parabolic steps on a smooth top (golden-section alone: ~45)
+
+
+def test_a_glide_imports_no_scipy_optimize():
+    """Every worker that evaluates designs flies glides: the exit search is the module's own,
+    so that none of them imports scipy.optimize (0.8 G instructions a process, measured) for
+    it. A fresh interpreter, since this one has scipy.optimize loaded by other tests."""
+    import subprocess
+    import sys
+
+    program = (
+        "import math, sys\n"
+        "from aga_studio.physics.glide import constant_lift_to_drag_polar, equilibrium_glide\n"
+        f"result = equilibrium_glide(mass_kg=20000.0, reference_area_m2=60.0,"
+        f" density_kg_m3={RHO!r}, mu_m3_s2={MU_MARS!r}, planet_radius_m={R_MARS!r},"
+        f" altitude_m={H!r}, v_inf_minus_m_s={V_INF!r}, planet_speed_m_s={V_P!r},"
+        f" approach_angle_rad={ALPHA!r}, drag_polar=constant_lift_to_drag_polar(3.56))\n"
+        "print(math.isfinite(result.v_s_plus_m_s), 'scipy.optimize' in sys.modules)\n")
+    result = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["True", "False"]
