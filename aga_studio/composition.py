@@ -32,6 +32,7 @@ from omegaconf.errors import OmegaConfBaseException
 from aga_studio.errors import UserInputError, did_you_mean
 from aga_studio.registry import (
     MODEL_GROUPS,
+    config_group_options,
     core_config_dir,
     plugin_class,
     plugin_config_search_paths,
@@ -156,32 +157,37 @@ def _check_group_choice(loader: Any, override: Override) -> None:
                              f"{', '.join(options) or 'none'}")
 
 
-def _keys_a_block_takes(block: str | None, node: Any) -> tuple[list[str], set[str]]:
-    """The keys the composed block `node` (named `block` at the config's top level, else None)
-    has, and those its model accepts (a plugin's parameters, the fields of the planet, material
-    and run blocks); the latter may be added with +KEY=VALUE, anything else would be refused by
-    the validation."""
+def _keys_a_block_takes(path: list[str], node: Any) -> tuple[list[str], set[str]]:
+    """The keys the composed block `node` at `path` ([] for the config's top level) has, and
+    those its model accepts (the top-level blocks, a plugin's parameters, the fields of the
+    planet, material and run blocks); the latter may be added with +KEY=VALUE, anything else
+    would be refused by the validation."""
     if not isinstance(node, DictConfig):
         return [], set()
-    present = [str(key) for key in node]
+    present = [str(key) for key in node if key != "hydra"]
+    if len(path) > 1:
+        return present, set()
+    block = path[0] if path else None
     accepted: set[str] = set()
-    if block is not None:
-        try:
-            if block == "study":
-                accepted = set(plugin_class("study", str(node.get("runner"))).Params.model_fields)
-            elif block in MODEL_GROUPS:
-                accepted = set(plugin_class(block, str(node.get("plugin"))).Params.model_fields)
-            else:  # the planet, material and run blocks: the validation's own models
-                from pydantic import BaseModel
+    try:
+        if block == "study":
+            accepted = set(plugin_class("study", str(node.get("runner"))).Params.model_fields)
+        elif block in MODEL_GROUPS:
+            accepted = set(plugin_class(block, str(node.get("plugin"))).Params.model_fields)
+        else:  # the top level, the planet, material and run blocks: the validation's models
+            from pydantic import BaseModel
 
-                from aga_studio.spec import RootSpec
+            from aga_studio.spec import RootSpec
 
+            if block is None:
+                accepted = set(RootSpec.model_fields)
+            else:
                 field = RootSpec.model_fields.get(block)
                 model = field.annotation if field is not None else None
                 if isinstance(model, type) and issubclass(model, BaseModel):
                     accepted = set(model.model_fields)
-        except UserInputError:  # an unknown plugin is reported by the validation
-            pass
+    except UserInputError:  # an unknown plugin is reported by the validation
+        pass
     return present, accepted
 
 
@@ -190,13 +196,22 @@ def _unknown_key_line(key: str, job: list[str], error: OmegaConfBaseException | 
     form when the key is one the block's model accepts but its config file does not set.
 
     The block is the composed node OmegaConf's error names as its parent (`parent_node`, with
-    the failing key's full path in `full_key`), so no second composition is needed to list it;
-    where an intermediate block is missing, the error's node is not the key's parent and no
-    keys are listed."""
+    the failing key's full path in `full_key`), so no second composition is needed to list it.
+    Where a block on the way is missing (`design.altitude_m` with no design block), the error
+    is about that block, and so is the line."""
     override = next((o for o in job if o.split("=", 1)[0] == key), key)
+    if error is not None and (key + ".").startswith(str(error.full_key) + "."):
+        key, node = str(error.full_key), error.parent_node  # the first key that is missing
+    else:
+        node = None
     *parent, name = key.split(".")
-    node = error.parent_node if error is not None and error.full_key == key else None
-    present, accepted = _keys_a_block_takes(parent[0] if len(parent) == 1 else None, node)
+    if not parent and name in MODEL_GROUPS:  # a model block this study does not compose
+        if key == override.split("=", 1)[0]:  # optimizer=NAME: not in the defaults list
+            return f"{override}: this study composes no {name}; to add one use +{override}"
+        options = config_group_options().get(name, [])  # chosen from its group, not typed
+        return (f"{override}: this study composes no {name}; select one first with "
+                f"+{name}=NAME (available: {', '.join(options) or 'none'})")
+    present, accepted = _keys_a_block_takes(parent, node)
     prefix = ".".join(parent) + "." if parent else ""
     if name in accepted:
         return (f"{override}: key {key!r} is not set in the composed config; to add it use "

@@ -249,6 +249,28 @@ def test_a_misspelling_is_never_hinted_as_a_plus_key():
     assert "+study" not in str(misspelt.value) and "allowed keys" in str(misspelt.value)
 
 
+@pytest.mark.parametrize(("override", "line"), [
+    # a block the study's config does not have: the line is about that block
+    ("design.altitude_m=30000", "design.altitude_m=30000: key 'design' is not set in the "
+     "composed config; to add it use +design.altitude_m=30000"),
+    ("desing.altitude_m=30000", "desing.altitude_m=30000: unknown key 'desing' (did you mean "
+     "'design'?); allowed keys: "),
+    # a model block the study does not compose is chosen from its group, not typed in
+    ("optimizer.particles=3", "optimizer.particles=3: this study composes no optimizer; select "
+     "one first with +optimizer=NAME (available: mopso, nsga2, smsemoa)"),
+    ("optimizer=mopso", "optimizer=mopso: this study composes no optimizer; to add one use "
+     "+optimizer=mopso"),
+])
+def test_a_key_of_a_block_the_study_lacks_names_the_block(override, line):
+    """These were `unknown key 'design.altitude_m' (misspelled?)` with nothing listed."""
+    from aga_studio.composition import preflight
+    from aga_studio.errors import UserInputError
+
+    with pytest.raises(UserInputError) as refused:
+        preflight([DESIGN, override], multirun=False, validate=False)
+    assert str(refused.value).startswith(line)
+
+
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 @pytest.mark.parametrize("how", ["--config-dir", "hydra.searchpath"])
 def test_user_config_directories_are_honoured_by_the_preflight(how, workdir):
