@@ -23,6 +23,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
+from aga_studio.errors import UserInputError
 from conftest import cli_in_process, run_cli, run_study
 
 QUICK = ("trajectory.nodes=30", "run.progress=false")
@@ -89,19 +90,20 @@ def test_open_loop_replay_does_not_hold_the_plan(work, refined, nominal_tracking
 
 @pytest.mark.slow  # >= 3 s measured (full suite, this 2-core machine)
 def test_bad_input_is_one_line(work, refined):
-    # refused while the study runs (CLI subprocesses), but for the missing refinement run
+    # refused while the study runs: the CLI's line and exit status once (a subprocess), the
+    # other refusals' messages in this process (conftest.run_study), where they are the same
     unknown = run_cli("run", "+study=mars_flight", f"study.refinement_run={refined}",
                       "study.vehicle=soln9", *QUICK, "hydra.run.dir=bad_vehicle", cwd=work)
     assert unknown.returncode == 2
     assert unknown.stderr.strip().splitlines()[-1] == (
         "aga-studio: error: study.vehicle: unknown soln9; available: soln3")
-    upward = run_cli("run", "+study=mars_flight", f"study.refinement_run={refined}",
-                     "study.entry_gamma_offset_deg=20", *QUICK, "hydra.run.dir=bad_entry",
-                     f"run.cache_dir={work / 'cache'}", cwd=work)
-    assert upward.returncode == 2, upward.stderr
-    assert "study.entry_gamma_offset_deg" in upward.stderr
-    assert "never enters the atmosphere" in upward.stderr
-    assert "Traceback" not in upward.stderr
+    assert "Traceback" not in unknown.stderr
+    with pytest.raises(UserInputError) as upward:
+        run_study("mars_flight", f"study.refinement_run={refined}",
+                  "study.entry_gamma_offset_deg=20", *QUICK, f"run.cache_dir={work / 'cache'}",
+                  run_dir=work / "bad_entry")
+    assert str(upward.value).startswith("study.entry_gamma_offset_deg")
+    assert "never enters the atmosphere" in str(upward.value)
     # refused before Hydra starts: the CLI's own main in this process (conftest.cli_in_process)
     missing = cli_in_process("run", "+study=mars_flight",
                              f"study.refinement_run={work / 'nothing'}", *QUICK,
@@ -109,12 +111,11 @@ def test_bad_input_is_one_line(work, refined):
     assert missing.returncode == 2
     assert "refinement_run" in missing.stderr and "not found" in missing.stderr
     # rotation asked for a planet without rotation data (its rate 0)
-    rotating = run_cli("run", "+study=mars_flight", f"study.refinement_run={refined}",
-                       "study.rotation=true", "planet.rotation_rate_rad_s=0", *QUICK,
-                       "hydra.run.dir=bad_rotation", cwd=work)
-    assert rotating.returncode == 2
-    assert rotating.stderr.strip().splitlines()[-1] == (
-        "aga-studio: error: study.rotation: planet 'mars' has no rotation data "
+    with pytest.raises(UserInputError) as rotating:
+        run_study("mars_flight", f"study.refinement_run={refined}", "study.rotation=true",
+                  "planet.rotation_rate_rad_s=0", *QUICK, run_dir=work / "bad_rotation")
+    assert str(rotating.value) == (
+        "study.rotation: planet 'mars' has no rotation data "
         "(planet.rotation_rate_rad_s is 0); give its rate or set study.rotation=false")
 
 
